@@ -18,7 +18,8 @@ No fastmath (no fused multiply-adds), so the figures are the same bit for bit as
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from plumbing.kernel_cache import njit
 
 
 def steady_state(b: np.ndarray, a: np.ndarray) -> np.ndarray:

@@ -12,7 +12,6 @@ given: what the right-hand side calls) and `aba` (allocating convenience form, o
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from occupant.kernel_data import AbaScratch
 from occupant.kernel_options import CALLEE_ONLY, PYTHON_ENTRY
@@ -24,6 +23,7 @@ from occupant.spatial import (
     motion_subspace,
     motion_to_child,
 )
+from plumbing.kernel_cache import njit
 
 
 @njit(cache=True, **PYTHON_ENTRY)

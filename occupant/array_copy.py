@@ -9,9 +9,8 @@ preallocated tables), so nothing is checked here.
 
 from __future__ import annotations
 
-from numba import njit
-
 from occupant.kernel_options import CALLEE_ONLY
+from plumbing.kernel_cache import njit
 
 
 @njit(cache=True, **CALLEE_ONLY)

@@ -9,12 +9,12 @@ reads it at any t inside a derivative evaluation.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from occupant.array_copy import copy_1d
 from occupant.kernel_data import BASE_COLUMNS
 from occupant.kernel_options import CALLEE_ONLY
 from plumbing.constants import G0
+from plumbing.kernel_cache import njit
 
 
 def base_table(path, t0: float, dt: float, n: int, gravity: bool = True) -> np.ndarray:

@@ -63,11 +63,11 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from occupant.hysteresis import table_inverse, webbing_force
 from occupant.kernel_options import CALLEE_ONLY, PYTHON_ENTRY
 from plumbing.errors import InputError
+from plumbing.kernel_cache import njit
 
 TWO_PI = 2.0 * math.pi
 

@@ -39,10 +39,10 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from occupant.hysteresis import hysteresis_force
 from occupant.kernel_options import CALLEE_ONLY, PYTHON_ENTRY
+from plumbing.kernel_cache import njit
 
 
 class ContactModel(NamedTuple):

@@ -5,11 +5,11 @@ chapter 6): for checks against pybullet and Lagrange's equations (tests), not th
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from occupant.kernel_options import PYTHON_ENTRY
 from occupant.kinematics import joint_placement
 from occupant.spatial import force_to_parent_add, motion_subspace, transform_matrix
+from plumbing.kernel_cache import njit
 
 
 @njit(cache=True, **PYTHON_ENTRY)

@@ -39,9 +39,9 @@ the start of a segment i (slope k_i, from (x_{i-1}, f_{i-1})) when
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from occupant.kernel_options import PYTHON_ENTRY
+from plumbing.kernel_cache import njit
 
 UNLOAD_ELASTIC = 0
 UNLOAD_SLOPE = 1

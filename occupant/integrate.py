@@ -26,7 +26,6 @@ below h_min (a stiffness or discontinuity the explicit method cannot pass).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from occupant.array_copy import copy_1d, copy_2d
 from occupant.kernel_data import JOINT_PIN
@@ -34,6 +33,7 @@ from occupant.kernel_options import CALLEE_ONLY, PYTHON_ENTRY
 from occupant.kinematics import normalize_quaternions
 from occupant.rhs import derivative
 from occupant.spatial import quat_log
+from plumbing.kernel_cache import njit
 
 STATUS_OK = 0
 STATUS_NAN = 1

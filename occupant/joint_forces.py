@@ -13,11 +13,11 @@ the sum clipped so it never pulls toward the limit.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from occupant.kernel_data import JOINT_FREE, JOINT_PIN
 from occupant.kernel_options import CALLEE_ONLY, PYTHON_ENTRY
 from occupant.spatial import quat_log, right_jacobian_inverse
+from plumbing.kernel_cache import njit
 
 
 @njit(cache=True, **CALLEE_ONLY)

@@ -18,11 +18,11 @@ Kernels (numba, cache=True) on `BodyArrays` (occupant/kernel_data.py):
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from occupant.kernel_data import JOINT_BALL, JOINT_FREE, JOINT_PIN, Kinematics
 from occupant.kernel_options import CALLEE_ONLY, PYTHON_ENTRY
 from occupant.spatial import motion_subspace, motion_to_child, quat_to_matrix
+from plumbing.kernel_cache import njit
 
 
 @njit(cache=True, **CALLEE_ONLY)

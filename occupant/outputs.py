@@ -29,13 +29,13 @@ accelerations are exactly those the integrator saw at that state. Quantities (pe
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from occupant.array_copy import copy_1d, copy_2d
 from occupant.kernel_data import BASE_COLUMNS, History
 from occupant.kernel_options import CALLEE_ONLY, PYTHON_ENTRY
 from occupant.rhs import derivative
 from occupant.rnea import joint_forces_from_motion
+from plumbing.kernel_cache import njit
 
 
 @njit(cache=True, **CALLEE_ONLY)

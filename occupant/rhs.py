@@ -40,7 +40,6 @@ of preallocated arrays, so no call allocates per segment (occupant/kernel_data.p
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from occupant.aba import aba_core
 from occupant.base_motion import interpolate_base
@@ -63,6 +62,7 @@ from occupant.sternum import (
     point_specific_force_x,
     sternum_acceleration,
 )
+from plumbing.kernel_cache import njit
 
 
 @njit(cache=True, **CALLEE_ONLY)

@@ -8,7 +8,6 @@ in the workspace (the joint loads occupant/outputs.py reports).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from occupant.kernel_options import CALLEE_ONLY, PYTHON_ENTRY
 from occupant.kinematics import segment_kinematics
@@ -18,6 +17,7 @@ from occupant.spatial import (
     motion_subspace,
     motion_to_child,
 )
+from plumbing.kernel_cache import njit
 
 
 @njit(cache=True, **PYTHON_ENTRY)

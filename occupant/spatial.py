@@ -17,10 +17,10 @@ Conventions (shared by every kernel module: kinematics, joint_forces, aba, rnea,
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from occupant.kernel_data import JOINT_BALL, JOINT_FREE
 from occupant.kernel_options import CALLEE_ONLY, PYTHON_ENTRY
+from plumbing.kernel_cache import njit
 
 # No fastmath in the occupant kernels: with reassociation and FMA contraction LLVM rounds a
 # kernel's arithmetic differently depending on which caller it was optimised inside and in

@@ -36,10 +36,9 @@ it) and the sliding mass m_s, an excess of m_s / 78.2 kg of the body (0.6 % for 
 
 from __future__ import annotations
 
-from numba import njit
-
 from occupant.kernel_data import STERNUM_COLUMNS
 from occupant.kernel_options import CALLEE_ONLY
+from plumbing.kernel_cache import njit
 
 N_STATE = 2  # d, u
 # Work.sternum entries: the load Q on the sternum, the law force, d, u, du/dt, and the two

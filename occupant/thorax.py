@@ -34,11 +34,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from occupant.calibration import load_calibration
 from occupant.kernel_options import PYTHON_ENTRY
 from occupant.sternum import law_force
+from plumbing.kernel_cache import njit
 
 DATA = "thorax_hub_lebarbe2012"
 CURVES = ("low_speed", "high_speed")

@@ -3,9 +3,11 @@
 The occupant model (occupant/), the impact's vehicle and guardrail laws (vehicle/impact/
 vehicle_kernels.py, numpy_order.py, hardware/guardrail_kernels.py), the strapdown attitude step
 (vehicle/strapdown.py) and the CFC filters' biquad pass (criteria/biquad.py) are numba functions
-with `cache=True`: each is compiled on its first call and its machine code kept on disk (`__pycache__` next to the source,
-or NUMBA_CACHE_DIR). On a fresh checkout that first call costs about 75 CPU-s in all on a
-2-core machine at a load of 5 (docs/performance.md), most of it in the occupant's adaptive
+with `cache=True`: each is compiled on its first call and its machine code kept on disk, keyed by
+the content of its sources (plumbing/kernel_cache.py: ~/.cache/roadside-kernels, shared by
+every checkout of the same sources on the machine). Where these sources were never compiled
+on the machine, that first call costs about 75 CPU-s in all on a 2-core machine at a load of 5
+(docs/performance.md), most of it in the occupant's adaptive
 integrator (occupant/integrate.py `integrate_dopri`, which takes in the whole right-hand side
 occupant/rhs.py) and its outputs (occupant/outputs.py). `precompile()` runs the JOBS below in
 fresh processes (two lanes, or one with one worker); every later process (a run, a test worker)

@@ -40,18 +40,19 @@ def pytest_sessionstart(session: pytest.Session) -> None:
     workers: start compiling every numba kernel that is not cached, in two processes
     (pipeline/precompile.py), on a thread of this process, and let the workers start and collect
     the suite meanwhile; pytest_xdist_node_collection_finished holds the first test back until
-    the compile has ended. Without this each worker compiles the same kernels on its first
-    occupant test, both at once. A run without xdist compiles only what its tests call. Beside
+    the compile has ended (nothing to compile where this machine compiled the same kernel sources
+    before, in any checkout: plumbing/kernel_cache.py). Without this each worker compiles the
+    same kernels on its first occupant test, both at once. A run without xdist compiles only what its tests call. Beside
     that compile, at the lowest CPU priority (nice 19), on the core its lanes leave idle (one
     waits for the other's kernels, one ends first): tests/warm_caches.py, the test modules'
     bytecode and the ISO/TS 18571 reference implementation's DTW kernels, otherwise compiled in
-    the workers."""
+    the workers (as they are when the engine's kernels are cached: nothing to wait for)."""
     config = session.config
     if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
         return
     from pipeline.precompile import all_cached, precompile
 
-    if all_cached():
+    if all_cached():  # compiled before from the same sources (plumbing/kernel_cache.py)
         return
     terminal = config.pluginmanager.get_plugin("terminalreporter")
     say = terminal.write_line if terminal is not None else print

@@ -33,11 +33,11 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from numba import njit
 from scipy.interpolate import CubicSpline
 
 from plumbing.constants import G0
 from plumbing.errors import InputError
+from plumbing.kernel_cache import njit
 from vehicle.channel_checks import check_channels, require_pre_trigger, warn_uncertain_offsets
 from vehicle.channels import VehicleChannels
 from vehicle.path import PathWarning, VehiclePath

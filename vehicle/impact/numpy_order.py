@@ -12,7 +12,8 @@ fastmath anywhere: LLVM would otherwise fuse multiply-adds and reorder sums.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from plumbing.kernel_cache import njit
 
 
 @njit(cache=True)

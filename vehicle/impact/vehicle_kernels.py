@@ -10,8 +10,8 @@ on random states). Units: SI (m, rad, N, N m, J, s).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from plumbing.kernel_cache import njit
 from vehicle.impact.numpy_order import clip_max, clip_min, maximum, np_sum
 
 

@@ -14,8 +14,8 @@ velocity (10:13), angular velocity (13:16), all in the world frame.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from plumbing.kernel_cache import njit
 from vehicle.impact.numpy_order import np_sum
 
 LS_COM, LS_ORIGIN, LS_QUAT, LS_VEL, LS_OMEGA = 0, 3, 6, 10, 13
