@@ -4,15 +4,17 @@ objective-rating-metrics (VSI TU Graz's ISO/TS 18571 implementation, a dev depen
 tests/criteria/test_comparison_iso18571.py runs as the independent reference) aligns signals
 with dtwalign, whose two numba kernels are built without `cache=True`: every process compiles
 them on its first rating, about 9 s of CPU. Here the same Python functions are compiled the same
-way (nopython, no fastmath) but cached in this checkout's tests/criteria/__pycache__, as the
-engine's kernels are, so later processes load them. The algorithm and its figures are dtwalign's.
+way (nopython, no fastmath) but cached beside the engine's kernels (plumbing/kernel_cache.py's
+root, folder tests.dtwalign/<key>), keyed by the content of the installed dtwalign package's
+sources: every checkout and virtual environment with the same dtwalign loads them. The
+algorithm and its figures are dtwalign's.
 
     with cached_kernels():        # dtwalign.dtw calls the cached kernels inside the block
         ...
     python -m tests.dtwalign_kernels   # compile them into the cache (tests/warm_caches.py does,
                                        # at low priority beside the engine's precompile)
 
-Compiling them into the cache holds a file lock (COMPILE_LOCK): a test process that needs the
+Compiling them into the cache holds a file lock (compile_lock): a test process that needs the
 kernels while the warm-up compiles them waits for its cache files (its core meanwhile free for
 the warm-up) instead of compiling the same kernels a second time.
 """
@@ -21,36 +23,86 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import functools
+import hashlib
 import importlib
+import importlib.util
 from collections.abc import Iterator
 from pathlib import Path
 
-CACHE_DIR = Path(__file__).with_name("criteria") / "__pycache__" / "numba-dtwalign"
+from numba.core import caching
+
+from plumbing import kernel_cache
+
 # dtwalign.dtw's names of the kernels -> their modules (the first part of a cache file's name)
 KERNELS = {"_calc_cumsum_matrix_jit": "cost", "_backtrack_jit": "backtrack"}
-COMPILE_LOCK = CACHE_DIR.with_name("numba-dtwalign.lock")
+
+
+@functools.cache
+def package_dir() -> Path:
+    """The installed dtwalign package's folder."""
+    return Path(importlib.util.find_spec("dtwalign").origin).resolve().parent
+
+
+@functools.cache
+def cache_dir() -> Path:
+    """Where the kernels' machine code is kept: the engine's kernel cache root, tests.dtwalign,
+    a SHA-256 of every source file of the installed dtwalign package (relative path and bytes)."""
+    package = package_dir()
+    h = hashlib.sha256()
+    for f in sorted(package.rglob("*.py")):
+        h.update(f.relative_to(package).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    return kernel_cache.cache_root() / "tests.dtwalign" / h.hexdigest()[:24]
+
+
+class _PackageLocator(caching._CacheLocator):
+    """numba's cache locator for dtwalign's functions inside cached_kernels(): cache_dir(), its
+    key the stamp (the package's content, wherever it is installed)."""
+
+    def __init__(self, py_func, py_file):
+        self._lineno = py_func.__code__.co_firstlineno
+        self._cache_path = str(cache_dir())
+
+    def get_cache_path(self):
+        return self._cache_path
+
+    def get_source_stamp(self):
+        return Path(self._cache_path).name
+
+    def get_disambiguator(self):
+        return str(self._lineno)
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if Path(py_file).resolve().parent != package_dir():
+            return None
+        self = cls(py_func, py_file)
+        try:
+            self.ensure_cache_path()
+        except OSError:
+            return None
+        return self
 
 
 def is_cached() -> bool:
-    """Whether every kernel has a cache index in CACHE_DIR (its machine code was written for
+    """Whether every kernel has a cache index in cache_dir() (its machine code was written for
     some signature; numba itself checks the index against the source when it loads)."""
-    return all(any(CACHE_DIR.glob(f"*/{module}.{name}-*.nbi")) for name, module in KERNELS.items())
+    return all(any(cache_dir().glob(f"{module}.{name}-*.nbi")) for name, module in KERNELS.items())
 
 
 @contextlib.contextmanager
 def cached_kernels() -> Iterator[None]:
     """dtwalign.dtw's kernels replaced, inside the block, by the same functions compiled with
-    their machine code cached in CACHE_DIR."""
+    their machine code cached in cache_dir()."""
     import numba
-    import numba.core.config as numba_config
 
     dtwalign_dtw = importlib.import_module("dtwalign.dtw")  # the module, not dtwalign.dtw()
-    kept = numba_config.CACHE_DIR
-    numba_config.CACHE_DIR = str(CACHE_DIR)  # read once, when each locator is made
+    impl = caching.CacheImpl if hasattr(caching, "CacheImpl") else caching._CacheImpl
+    impl._locator_classes.insert(0, _PackageLocator)  # read once, when each locator is made
     try:
         cached = {name: numba.njit(cache=True)(getattr(dtwalign_dtw, name).py_func) for name in KERNELS}
     finally:
-        numba_config.CACHE_DIR = kept
+        impl._locator_classes.remove(_PackageLocator)
     real = {name: getattr(dtwalign_dtw, name) for name in KERNELS}
     try:
         for name, kernel in cached.items():
@@ -63,9 +115,11 @@ def cached_kernels() -> Iterator[None]:
 
 @contextlib.contextmanager
 def compile_lock() -> Iterator[None]:
-    """COMPILE_LOCK held (an flock: released when the holder exits, also when it is killed)."""
-    COMPILE_LOCK.parent.mkdir(parents=True, exist_ok=True)
-    with open(COMPILE_LOCK, "a") as fh:
+    """The cache's lock file held (an flock: released when the holder exits, also when it is
+    killed)."""
+    lock = cache_dir().with_name(cache_dir().name + ".lock")
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock, "a") as fh:
         fcntl.flock(fh, fcntl.LOCK_EX)
         try:
             yield
