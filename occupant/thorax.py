@@ -70,7 +70,7 @@ def fitted_law(doc: dict | None = None) -> ThoraxLaw:
     doc = doc or load_calibration(DATA)
     f = doc["fit"]
     return ThoraxLaw(f["k1_n_per_m"], f["k3_n_per_m3"], f["c_ns_per_m"], f["cq_ns2_per_m2"],
-                     doc["model"]["rate_ramp_m"])
+                     f["rate_ramp_m"])
 
 
 @njit(cache=True, **PYTHON_ENTRY)
@@ -170,9 +170,9 @@ def _model_on(law, doc, curve, grid_mm, sternum_mass_kg=None):
 
 
 def residuals(params, doc) -> np.ndarray:
-    """The fit's residuals: force at 25 deflection points per loading branch / the target's peak,
-    and 3 x the relative error of the largest deflection."""
-    law = ThoraxLaw(*params, doc["model"]["rate_ramp_m"])
+    """The fit's residuals for params (k1, k3, c, cq, ramp): force at 25 deflection points per
+    loading branch / the target's peak, and 3 x the relative error of the largest deflection."""
+    law = ThoraxLaw(*params)
     out = []
     for name in CURVES:
         dx, fx = loading_branch(doc[name])
@@ -183,8 +183,12 @@ def residuals(params, doc) -> np.ndarray:
     return np.concatenate(out)
 
 
+RAMP_START_M = 0.005  # the fit's starting rate ramp (the interior contacts' damping ramp)
+RAMP_BOUNDS_M = (0.002, 0.03)
+
+
 def fit_hub(doc: dict | None = None) -> ThoraxLaw:
-    """Least-squares fit of (k1, k3, c, cq) from nine starting points (the best is kept)."""
+    """Least-squares fit of (k1, k3, c, cq, ramp) from 27 starting points (the best is kept)."""
     from scipy.optimize import least_squares
 
     doc = doc or load_calibration(DATA)
@@ -192,12 +196,13 @@ def fit_hub(doc: dict | None = None) -> ThoraxLaw:
     for k1 in (5e3, 2e4, 5e4):
         for c in (100.0, 300.0, 600.0):
             for cq in (0.0, 10.0, 40.0):
-                r = least_squares(residuals, [k1, 1e6, c, cq], args=(doc,),
-                                  bounds=([0, 0, 0, 0], [2e5, 1e9, 5000, 500]),
-                                  x_scale=[2e4, 1e6, 300, 20])
+                r = least_squares(residuals, [k1, 1e6, c, cq, RAMP_START_M], args=(doc,),
+                                  bounds=([0, 0, 0, 0, RAMP_BOUNDS_M[0]],
+                                          [2e5, 1e9, 5000, 500, RAMP_BOUNDS_M[1]]),
+                                  x_scale=[2e4, 1e6, 300, 20, 0.005])
                 if best is None or r.cost < best.cost:
                     best = r
-    return ThoraxLaw(*best.x, doc["model"]["rate_ramp_m"])
+    return ThoraxLaw(*best.x)
 
 
 def rate_hub(law: ThoraxLaw | None = None, doc: dict | None = None,

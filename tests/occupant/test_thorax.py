@@ -32,22 +32,49 @@ def test_force_law():
 
 @pytest.mark.slow
 def test_the_stored_fit_is_what_the_fit_gives():
-    refit = fit_hub().params()
-    np.testing.assert_allclose(fitted_law().params(), refit, rtol=1e-3)
+    refit = fit_hub()
+    np.testing.assert_allclose(fitted_law().params(), refit.params(), rtol=1e-3)
+    assert fitted_law().ramp_m == pytest.approx(refit.ramp_m, rel=1e-3)
 
 
 def test_fit_quality_against_the_targets():
-    """Low speed rated good (ISO/TS 18571 > 0.80), high speed fair (> 0.58): the law has no
-    sternal mass, so the high-speed early inertial peak (4.2 kN at 13 mm) is missed and the
-    largest deflection overshoots by about 9 %."""
+    """Both speeds rated good (ISO/TS 18571 > 0.80), with and without the 0.45 kg sternum; the
+    largest deflection at 4.3 m/s within 1 mm, at 6.7 m/s overshooting by under 10 % (the
+    high-speed early inertial peak, 4.2 kN at 13 mm, is under-predicted)."""
     doc = load_calibration("thorax_hub_lebarbe2012")
     r = rate_hub(doc=doc)
     low, high = r["low_speed"], r["high_speed"]
     assert low["iso18571"]["overall"] > 0.80 and low["iso18571"]["grade"] == "good"
-    assert high["iso18571"]["overall"] > 0.58
+    assert high["iso18571"]["overall"] > 0.80
     assert abs(low["deflection_max_mm"]["model"] - 68.1) < 1.0
     assert 0.0 < high["deflection_max_mm"]["model"] / 84.7 - 1.0 < 0.10
     assert abs(low["force_peak_n"]["model"] / 2070.0 - 1.0) < 0.05
+    with_sternum = rate_hub(doc=doc, sternum_mass_kg=doc["model"]["sternum_mass_kg"])
+    assert all(s["iso18571"]["overall"] > 0.80 for s in with_sternum.values())
+
+
+def test_the_rate_ramp_fitted_to_the_hub_is_what_rates_the_belt_case_fair():
+    """The Kent et al. 2004 table-top belt case with the hub-fitted law (phi refitted, nothing
+    else fitted to the belt): rated fair or better (ISO/TS 18571 > 0.58). The same law with its
+    rate part ramped in over the interior contacts' 5 mm, the other four parameters refitted
+    to the hubs and phi to the belt, rates poor: the ramp is what moves the rating."""
+    import dataclasses
+
+    from occupant.thorax import fit_belt_share, rate_belt
+
+    law = fitted_law()
+    assert law.ramp_m > 0.008
+    belt = rate_belt(law)
+    assert belt["iso18571"]["overall"] > 0.58 and belt["iso18571"]["grade"] in ("fair", "good")
+    # the 5 mm ramp: the least-squares hub fit of the four other parameters with the ramp held
+    # at 5 mm (fit_hub's residuals and starting points, the ramp not free)
+    short = dataclasses.replace(law, **FIVE_MM_RAMP_FIT)
+    poor = rate_belt(short, fit_belt_share(short))
+    assert poor["iso18571"]["overall"] < 0.58
+
+
+FIVE_MM_RAMP_FIT = {"k1_n_per_m": 21215.5, "k3_n_per_m3": 1940786.5, "c_ns_per_m": 138.70,
+                    "cq_ns2_per_m2": 57.70, "ramp_m": 0.005}  # N/m, N/m^3, N s/m, N s^2/m^2, m
 
 
 def test_validate_prints_the_thorax_case(tmp_path):
@@ -71,13 +98,14 @@ def test_validate_prints_the_thorax_case(tmp_path):
 
 def test_kent_table_top_hub_is_predicted_within_a_factor_of_two():
     """Not fitted: the law's force at each Kent 2004 male subject's largest hub deflection is
-    1.0-1.75 times the measured one (the law comes from impacts on 50th-male-scaled subjects;
-    the table-top subjects are unscaled): a check that it is of the right order, stated as is."""
+    0.9-1.65 times the measured one, 1.22 on average (the law comes from impacts on
+    50th-male-scaled subjects; the table-top subjects are unscaled): a check that it is of the
+    right order, stated as is."""
     from occupant.thorax import kent_hub_check
 
     k = kent_hub_check()
     assert len(k["model_n"]) == 7
-    assert 1.0 < k["ratio_min"] and k["ratio_max"] < 1.8 and 1.2 < k["ratio_mean"] < 1.5
+    assert 0.5 < k["ratio_min"] and k["ratio_max"] < 2.0 and 1.0 < k["ratio_mean"] < 1.5
 
 
 def test_belt_share_refits_to_the_stored_value_and_the_belt_case_is_rated():
