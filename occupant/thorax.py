@@ -5,9 +5,12 @@ Law (per unit of the chest's deflection d >= 0, m, and its rate v, m/s):
     F(d, v) = k1 d + k3 d^3 + r(d) (c v + cq v |v|),   r(d) = min(1, d / d_ramp),   F >= 0
 
 a cubic elastic part and a linear-plus-quadratic rate part, the rate part ramped in over the first
-d_ramp of deflection (as the interior contacts' damping: no force jump at first touch). The
-parameters are fitted to the mean force-deflection targets of Lebarbe & Petit 2012 at 4.3 and
-6.7 m/s (occupant/data/calibration/thorax_hub_lebarbe2012.toml, which states the source).
+d_ramp of deflection (no force jump at first touch). The five parameters, d_ramp among them,
+are fitted to the mean force-deflection targets of Lebarbe & Petit 2012 at 4.3 and 6.7 m/s
+(occupant/data/calibration/thorax_hub_lebarbe2012.toml, which states the source). The ramp's
+depth shapes the law's low-rate start: at the Kent table-top belt's 0.8 m/s the rate part is a
+near-constant force once ramped in, so a short ramp makes a step where the subjects show a soft
+toe (docs/occupant-model.md, Thorax).
 
 Component model of a hub test (`hub_impact`): the hub (mass M, speed v0) strikes a massless
 thorax element resting on the back mass m_b (the thoracic spine and what moves with it), both
@@ -255,8 +258,8 @@ def run_thorax_hub() -> ThoraxHubResult:
         name=NAME,
         source="Lebarbe & Petit 2012 (IRCOBI IRC-12-28) mean hub force-deflection targets, 23.4 kg "
                "hub at 4.3 and 6.7 m/s (occupant/data/calibration/thorax_hub_lebarbe2012.toml)",
-        notes="component model: the thorax law between the hub and a 30.6 kg back mass; its four "
-              "parameters FITTED to both speeds; loading branch only; in the occupant model the "
+        notes="component model: the thorax law between the hub and a 30.6 kg back mass; its five "
+              "parameters (the rate ramp among them) FITTED to both speeds; loading branch only; in the occupant model the "
               "law holds the 0.45 kg sternum (with_sternum: the same test with that mass)",
         parameters={"k1_n_per_m": law.k1_n_per_m, "k3_n_per_m3": law.k3_n_per_m3,
                     "c_ns_per_m": law.c_ns_per_m, "cq_ns2_per_m2": law.cq_ns2_per_m2,

@@ -148,7 +148,7 @@ def summary_occupant(runs: Runs) -> list[list[str]]:
          f"{dm['mean']:.1f} N m ({dm['min']:.1f}-{dm['max']:.1f})"],
         ["thorax law (component; the law of the opt-in sternum)",
          "`thorax-hub-lebarbe2012`: Lebarbe & Petit 2012 mid-sternal hub mean targets, 4.3 and "
-         "6.7 m/s, the law's four parameters FITTED to them "
+         "6.7 m/s, the law's five parameters (its rate ramp among them) FITTED to them "
          "([occupant-model.md](occupant-model.md#the-law-fitted-to-the-hub))",
          f"ISO/TS 18571 of the loading branch {lo['iso18571']['overall']:.3f} "
          f"{lo['iso18571']['grade']} (4.3 m/s) and {hi['iso18571']['overall']:.3f} "
