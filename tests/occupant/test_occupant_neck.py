@@ -224,7 +224,7 @@ def test_roadside_run_gives_neck_and_chest_deflection_verdicts(tmp_path):
     scenario = tmp_path / "s.toml"
     data = ROOT / "examples" / "data"
     text = text.replace('"../data/', f'"{data}/')
-    assert "duration_s" in text and "[occupant]\n" in text and "chest" not in text
+    assert "duration_s" in text and "[occupant]\n" in text and "\nchest" not in text
     text = text.replace("[occupant]\n", '[occupant]\nchest = "deflecting"\n')
     assert "[outputs]" not in text
     scenario.write_text(_with_duration(text, 0.2) + "[outputs]\nreport = false\n")  # summary and time series are read
