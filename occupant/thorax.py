@@ -313,11 +313,17 @@ BELT_NAME = "thorax-belt-kent2004"
 BELT_GRID_POINTS = 25
 
 
-def belt_subjects(doc: dict | None = None) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """(name, deflection mm, force N) of each male subject's loading branch."""
+SINGLE_BELT = "subject"  # the data file's tables of the single diagonal belt's subjects
+DOUBLE_BELT = "double_belt_subject"  # and of the double diagonal belts' (a check, not fitted)
+
+
+def belt_subjects(doc: dict | None = None,
+                  key: str = SINGLE_BELT) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(name, deflection mm, force N) of each male subject's loading branch (key: which belt
+    set-up's subjects)."""
     doc = doc or load_calibration(BELT_DATA)
     return [(s["name"], np.asarray(s["deflection_mm"], float), np.asarray(s["force_n"], float))
-            for s in doc["subject"]]
+            for s in doc[key]]
 
 
 def table_top_belt_force(law: ThoraxLaw, belt_share: float, deflection_mm, rate_mps: float,
@@ -331,32 +337,34 @@ def table_top_belt_force(law: ThoraxLaw, belt_share: float, deflection_mm, rate_
     return law.force(d, np.full(d.shape, float(rate_mps))) / float(belt_share)
 
 
-def _belt_grids(doc):
+def _belt_grids(doc, key=SINGLE_BELT):
     out = []
-    for name, d, f in belt_subjects(doc):
+    for name, d, f in belt_subjects(doc, key):
         lo = max(float(d[0]), 0.0)
         grid = np.linspace(lo, float(d[-1]), BELT_GRID_POINTS)
         out.append((name, grid, np.interp(grid, d, f)))
     return out
 
 
-def fit_belt_share(law: ThoraxLaw | None = None, doc: dict | None = None) -> float:
+def fit_belt_share(law: ThoraxLaw | None = None, doc: dict | None = None,
+                   key: str = SINGLE_BELT) -> float:
     """phi by linear least squares: the force F(d, rate) / phi against every male subject's
     loading branch on its own 25-point deflection grid (closed form in 1 / phi)."""
     doc = doc or load_calibration(BELT_DATA)
     law = law or fitted_law()
     num = den = 0.0
-    for _, grid, f in _belt_grids(doc):
+    for _, grid, f in _belt_grids(doc, key):
         model = table_top_belt_force(law, 1.0, grid, doc["model"]["rate_mps"])
         num += float(np.dot(model, f))
         den += float(np.dot(model, model))
     return den / num  # 1/phi = sum(model f) / sum(model^2)
 
 
-def belt_mean_curve(doc: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+def belt_mean_curve(doc: dict | None = None,
+                    key: str = SINGLE_BELT) -> tuple[np.ndarray, np.ndarray]:
     """The male subjects' mean force (N) on a deflection grid (mm) from 0 to the smallest of
     their largest deflections (GRID_POINTS samples)."""
-    subs = belt_subjects(doc)
+    subs = belt_subjects(doc, key)
     top = min(float(d[-1]) for _, d, _ in subs)
     grid = np.linspace(0.0, top, GRID_POINTS)
     return grid, np.mean([np.interp(grid, d, f, left=0.0) for _, d, f in subs], axis=0)
@@ -391,6 +399,26 @@ def rate_belt(law: ThoraxLaw | None = None, belt_share: float | None = None,
             "ratio_max": float(ratios.max())}
 
 
+def double_belt_check(law: ThoraxLaw | None = None, belt_share: float | None = None,
+                      doc: dict | None = None) -> dict:
+    """Not fitted: Kent et al. 2004's double diagonal belts against the single belt's share.
+    The model's table-top force F(d, rate) / phi against the double-belt subjects' mean curve
+    (ISO/TS 18571), at the single belt's phi and at the phi the same fit to them gives."""
+    from criteria.comparison.iso18571 import rate_samples
+
+    doc = doc or load_calibration(BELT_DATA)
+    law = law or fitted_law()
+    phi = float(doc["fit"]["belt_share"]) if belt_share is None else float(belt_share)
+    own = fit_belt_share(law, doc, DOUBLE_BELT)
+    rate = float(doc["model"]["rate_mps"])
+    grid, ref = belt_mean_curve(doc, DOUBLE_BELT)
+    return {"subjects": [name for name, _, _ in belt_subjects(doc, DOUBLE_BELT)],
+            "deflection_range_mm": float(grid[-1]), "belt_share": phi, "own_belt_share": own,
+            "iso18571": rate_samples(ref, table_top_belt_force(law, phi, grid, rate)).to_dict(),
+            "iso18571_own_share": rate_samples(
+                ref, table_top_belt_force(law, own, grid, rate)).to_dict()}
+
+
 @dataclass
 class ThoraxBeltResult:
     """The `roadside validate` component case: the deflecting chest under a diagonal belt."""
@@ -400,6 +428,7 @@ class ThoraxBeltResult:
     notes: str
     parameters: dict
     rating: dict  # rate_belt()
+    double_belt: dict  # double_belt_check(): predicted, not fitted
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -418,12 +447,13 @@ def run_thorax_belt() -> ThoraxBeltResult:
               "seven subjects' loading branches",
         parameters={"belt_share": r["belt_share"], "rate_mps": r["rate_mps"],
                     "k1_n_per_m": law.k1_n_per_m, "k3_n_per_m3": law.k3_n_per_m3,
-                    "c_ns_per_m": law.c_ns_per_m, "cq_ns2_per_m2": law.cq_ns2_per_m2},
-        rating=r)
+                    "c_ns_per_m": law.c_ns_per_m, "cq_ns2_per_m2": law.cq_ns2_per_m2,
+                    "ramp_m": law.ramp_m},
+        rating=r, double_belt=double_belt_check(law, r["belt_share"], doc))
 
 
 def describe_thorax_belt(r: ThoraxBeltResult) -> str:
-    g = r.rating
+    g, x = r.rating, r.double_belt
     iso, sg, hub = g["iso18571"], g["sprague_geers"], g["hub_law_alone"]
     f = g["mean_force_at_range_n"]
     return "\n".join([
@@ -434,7 +464,12 @@ def describe_thorax_belt(r: ThoraxBeltResult) -> str:
         f"Sprague-Geers M {sg['m']:+.2f} P {sg['p']:.2f} (hub law alone, phi = 1: ISO "
         f"{hub['overall']:.3f} {hub['grade']})",
         f"  force at each subject's largest deflection (29-58 mm): model / measured "
-        f"{g['ratio_mean']:.2f} mean ({g['ratio_min']:.2f}-{g['ratio_max']:.2f})"])
+        f"{g['ratio_mean']:.2f} mean ({g['ratio_min']:.2f}-{g['ratio_max']:.2f})",
+        f"  predicted, not fitted: double diagonal belts, {len(x['subjects'])} males to "
+        f"{x['deflection_range_mm']:.1f} mm: ISO/TS 18571 {x['iso18571']['overall']:.3f} "
+        f"{x['iso18571']['grade']} at this phi; the same fit to them gives phi = "
+        f"{x['own_belt_share']:.3f} (ISO {x['iso18571_own_share']['overall']:.3f} "
+        f"{x['iso18571_own_share']['grade']}): one share does not serve both"])
 
 
 @njit(cache=True, **PYTHON_ENTRY)

@@ -140,3 +140,16 @@ def test_validate_prints_the_belt_case():
     out = CliRunner().invoke(app, ["validate", "--case", "thorax-belt-kent2004"])
     assert out.exit_code == 0, out.output
     assert "thorax-belt-kent2004" in out.output and "FITTED" in out.output
+
+
+def test_double_diagonal_belts_take_a_smaller_share_than_the_single_belt():
+    """Not fitted: Kent et al. 2004's double diagonal belts (six males). At the single belt's
+    phi the model's table force is too low for them; the same least-squares fit to them gives a
+    phi below 0.8 of the single belt's (measured 0.389 against 0.563), and the rating at it is
+    better than at the single belt's."""
+    from occupant.thorax import double_belt_check
+
+    x = double_belt_check()
+    assert len(x["subjects"]) == 6
+    assert x["own_belt_share"] < 0.8 * x["belt_share"]
+    assert x["iso18571_own_share"]["overall"] > x["iso18571"]["overall"]
