@@ -5,9 +5,12 @@ Law (per unit of the chest's deflection d >= 0, m, and its rate v, m/s):
     F(d, v) = k1 d + k3 d^3 + r(d) (c v + cq v |v|),   r(d) = min(1, d / d_ramp),   F >= 0
 
 a cubic elastic part and a linear-plus-quadratic rate part, the rate part ramped in over the first
-d_ramp of deflection (as the interior contacts' damping: no force jump at first touch). The
-parameters are fitted to the mean force-deflection targets of Lebarbe & Petit 2012 at 4.3 and
-6.7 m/s (occupant/data/calibration/thorax_hub_lebarbe2012.toml, which states the source).
+d_ramp of deflection (no force jump at first touch). The five parameters, d_ramp among them,
+are fitted to the mean force-deflection targets of Lebarbe & Petit 2012 at 4.3 and 6.7 m/s
+(occupant/data/calibration/thorax_hub_lebarbe2012.toml, which states the source). The ramp's
+depth shapes the law's low-rate start: at the Kent table-top belt's 0.8 m/s the rate part is a
+near-constant force once ramped in, so a short ramp makes a step where the subjects show a soft
+toe (docs/occupant-model.md, Thorax).
 
 Component model of a hub test (`hub_impact`): the hub (mass M, speed v0) strikes a massless
 thorax element resting on the back mass m_b (the thoracic spine and what moves with it), both
@@ -70,7 +73,7 @@ def fitted_law(doc: dict | None = None) -> ThoraxLaw:
     doc = doc or load_calibration(DATA)
     f = doc["fit"]
     return ThoraxLaw(f["k1_n_per_m"], f["k3_n_per_m3"], f["c_ns_per_m"], f["cq_ns2_per_m2"],
-                     doc["model"]["rate_ramp_m"])
+                     f["rate_ramp_m"])
 
 
 @njit(cache=True, **PYTHON_ENTRY)
@@ -170,9 +173,9 @@ def _model_on(law, doc, curve, grid_mm, sternum_mass_kg=None):
 
 
 def residuals(params, doc) -> np.ndarray:
-    """The fit's residuals: force at 25 deflection points per loading branch / the target's peak,
-    and 3 x the relative error of the largest deflection."""
-    law = ThoraxLaw(*params, doc["model"]["rate_ramp_m"])
+    """The fit's residuals for params (k1, k3, c, cq, ramp): force at 25 deflection points per
+    loading branch / the target's peak, and 3 x the relative error of the largest deflection."""
+    law = ThoraxLaw(*params)
     out = []
     for name in CURVES:
         dx, fx = loading_branch(doc[name])
@@ -183,8 +186,12 @@ def residuals(params, doc) -> np.ndarray:
     return np.concatenate(out)
 
 
+RAMP_START_M = 0.005  # the fit's starting rate ramp (the interior contacts' damping ramp)
+RAMP_BOUNDS_M = (0.002, 0.03)
+
+
 def fit_hub(doc: dict | None = None) -> ThoraxLaw:
-    """Least-squares fit of (k1, k3, c, cq) from nine starting points (the best is kept)."""
+    """Least-squares fit of (k1, k3, c, cq, ramp) from 27 starting points (the best is kept)."""
     from scipy.optimize import least_squares
 
     doc = doc or load_calibration(DATA)
@@ -192,12 +199,13 @@ def fit_hub(doc: dict | None = None) -> ThoraxLaw:
     for k1 in (5e3, 2e4, 5e4):
         for c in (100.0, 300.0, 600.0):
             for cq in (0.0, 10.0, 40.0):
-                r = least_squares(residuals, [k1, 1e6, c, cq], args=(doc,),
-                                  bounds=([0, 0, 0, 0], [2e5, 1e9, 5000, 500]),
-                                  x_scale=[2e4, 1e6, 300, 20])
+                r = least_squares(residuals, [k1, 1e6, c, cq, RAMP_START_M], args=(doc,),
+                                  bounds=([0, 0, 0, 0, RAMP_BOUNDS_M[0]],
+                                          [2e5, 1e9, 5000, 500, RAMP_BOUNDS_M[1]]),
+                                  x_scale=[2e4, 1e6, 300, 20, 0.005])
                 if best is None or r.cost < best.cost:
                     best = r
-    return ThoraxLaw(*best.x, doc["model"]["rate_ramp_m"])
+    return ThoraxLaw(*best.x)
 
 
 def rate_hub(law: ThoraxLaw | None = None, doc: dict | None = None,
@@ -250,8 +258,8 @@ def run_thorax_hub() -> ThoraxHubResult:
         name=NAME,
         source="Lebarbe & Petit 2012 (IRCOBI IRC-12-28) mean hub force-deflection targets, 23.4 kg "
                "hub at 4.3 and 6.7 m/s (occupant/data/calibration/thorax_hub_lebarbe2012.toml)",
-        notes="component model: the thorax law between the hub and a 30.6 kg back mass; its four "
-              "parameters FITTED to both speeds; loading branch only; in the occupant model the "
+        notes="component model: the thorax law between the hub and a 30.6 kg back mass; its five "
+              "parameters (the rate ramp among them) FITTED to both speeds; loading branch only; in the occupant model the "
               "law holds the 0.45 kg sternum (with_sternum: the same test with that mass)",
         parameters={"k1_n_per_m": law.k1_n_per_m, "k3_n_per_m3": law.k3_n_per_m3,
                     "c_ns_per_m": law.c_ns_per_m, "cq_ns2_per_m2": law.cq_ns2_per_m2,
@@ -305,11 +313,17 @@ BELT_NAME = "thorax-belt-kent2004"
 BELT_GRID_POINTS = 25
 
 
-def belt_subjects(doc: dict | None = None) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """(name, deflection mm, force N) of each male subject's loading branch."""
+SINGLE_BELT = "subject"  # the data file's tables of the single diagonal belt's subjects
+DOUBLE_BELT = "double_belt_subject"  # and of the double diagonal belts' (a check, not fitted)
+
+
+def belt_subjects(doc: dict | None = None,
+                  key: str = SINGLE_BELT) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(name, deflection mm, force N) of each male subject's loading branch (key: which belt
+    set-up's subjects)."""
     doc = doc or load_calibration(BELT_DATA)
     return [(s["name"], np.asarray(s["deflection_mm"], float), np.asarray(s["force_n"], float))
-            for s in doc["subject"]]
+            for s in doc[key]]
 
 
 def table_top_belt_force(law: ThoraxLaw, belt_share: float, deflection_mm, rate_mps: float,
@@ -323,32 +337,34 @@ def table_top_belt_force(law: ThoraxLaw, belt_share: float, deflection_mm, rate_
     return law.force(d, np.full(d.shape, float(rate_mps))) / float(belt_share)
 
 
-def _belt_grids(doc):
+def _belt_grids(doc, key=SINGLE_BELT):
     out = []
-    for name, d, f in belt_subjects(doc):
+    for name, d, f in belt_subjects(doc, key):
         lo = max(float(d[0]), 0.0)
         grid = np.linspace(lo, float(d[-1]), BELT_GRID_POINTS)
         out.append((name, grid, np.interp(grid, d, f)))
     return out
 
 
-def fit_belt_share(law: ThoraxLaw | None = None, doc: dict | None = None) -> float:
+def fit_belt_share(law: ThoraxLaw | None = None, doc: dict | None = None,
+                   key: str = SINGLE_BELT) -> float:
     """phi by linear least squares: the force F(d, rate) / phi against every male subject's
     loading branch on its own 25-point deflection grid (closed form in 1 / phi)."""
     doc = doc or load_calibration(BELT_DATA)
     law = law or fitted_law()
     num = den = 0.0
-    for _, grid, f in _belt_grids(doc):
+    for _, grid, f in _belt_grids(doc, key):
         model = table_top_belt_force(law, 1.0, grid, doc["model"]["rate_mps"])
         num += float(np.dot(model, f))
         den += float(np.dot(model, model))
     return den / num  # 1/phi = sum(model f) / sum(model^2)
 
 
-def belt_mean_curve(doc: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+def belt_mean_curve(doc: dict | None = None,
+                    key: str = SINGLE_BELT) -> tuple[np.ndarray, np.ndarray]:
     """The male subjects' mean force (N) on a deflection grid (mm) from 0 to the smallest of
     their largest deflections (GRID_POINTS samples)."""
-    subs = belt_subjects(doc)
+    subs = belt_subjects(doc, key)
     top = min(float(d[-1]) for _, d, _ in subs)
     grid = np.linspace(0.0, top, GRID_POINTS)
     return grid, np.mean([np.interp(grid, d, f, left=0.0) for _, d, f in subs], axis=0)
@@ -383,6 +399,26 @@ def rate_belt(law: ThoraxLaw | None = None, belt_share: float | None = None,
             "ratio_max": float(ratios.max())}
 
 
+def double_belt_check(law: ThoraxLaw | None = None, belt_share: float | None = None,
+                      doc: dict | None = None) -> dict:
+    """Not fitted: Kent et al. 2004's double diagonal belts against the single belt's share.
+    The model's table-top force F(d, rate) / phi against the double-belt subjects' mean curve
+    (ISO/TS 18571), at the single belt's phi and at the phi the same fit to them gives."""
+    from criteria.comparison.iso18571 import rate_samples
+
+    doc = doc or load_calibration(BELT_DATA)
+    law = law or fitted_law()
+    phi = float(doc["fit"]["belt_share"]) if belt_share is None else float(belt_share)
+    own = fit_belt_share(law, doc, DOUBLE_BELT)
+    rate = float(doc["model"]["rate_mps"])
+    grid, ref = belt_mean_curve(doc, DOUBLE_BELT)
+    return {"subjects": [name for name, _, _ in belt_subjects(doc, DOUBLE_BELT)],
+            "deflection_range_mm": float(grid[-1]), "belt_share": phi, "own_belt_share": own,
+            "iso18571": rate_samples(ref, table_top_belt_force(law, phi, grid, rate)).to_dict(),
+            "iso18571_own_share": rate_samples(
+                ref, table_top_belt_force(law, own, grid, rate)).to_dict()}
+
+
 @dataclass
 class ThoraxBeltResult:
     """The `roadside validate` component case: the deflecting chest under a diagonal belt."""
@@ -392,6 +428,7 @@ class ThoraxBeltResult:
     notes: str
     parameters: dict
     rating: dict  # rate_belt()
+    double_belt: dict  # double_belt_check(): predicted, not fitted
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -410,12 +447,13 @@ def run_thorax_belt() -> ThoraxBeltResult:
               "seven subjects' loading branches",
         parameters={"belt_share": r["belt_share"], "rate_mps": r["rate_mps"],
                     "k1_n_per_m": law.k1_n_per_m, "k3_n_per_m3": law.k3_n_per_m3,
-                    "c_ns_per_m": law.c_ns_per_m, "cq_ns2_per_m2": law.cq_ns2_per_m2},
-        rating=r)
+                    "c_ns_per_m": law.c_ns_per_m, "cq_ns2_per_m2": law.cq_ns2_per_m2,
+                    "ramp_m": law.ramp_m},
+        rating=r, double_belt=double_belt_check(law, r["belt_share"], doc))
 
 
 def describe_thorax_belt(r: ThoraxBeltResult) -> str:
-    g = r.rating
+    g, x = r.rating, r.double_belt
     iso, sg, hub = g["iso18571"], g["sprague_geers"], g["hub_law_alone"]
     f = g["mean_force_at_range_n"]
     return "\n".join([
@@ -426,7 +464,12 @@ def describe_thorax_belt(r: ThoraxBeltResult) -> str:
         f"Sprague-Geers M {sg['m']:+.2f} P {sg['p']:.2f} (hub law alone, phi = 1: ISO "
         f"{hub['overall']:.3f} {hub['grade']})",
         f"  force at each subject's largest deflection (29-58 mm): model / measured "
-        f"{g['ratio_mean']:.2f} mean ({g['ratio_min']:.2f}-{g['ratio_max']:.2f})"])
+        f"{g['ratio_mean']:.2f} mean ({g['ratio_min']:.2f}-{g['ratio_max']:.2f})",
+        f"  predicted, not fitted: double diagonal belts, {len(x['subjects'])} males to "
+        f"{x['deflection_range_mm']:.1f} mm: ISO/TS 18571 {x['iso18571']['overall']:.3f} "
+        f"{x['iso18571']['grade']} at this phi; the same fit to them gives phi = "
+        f"{x['own_belt_share']:.3f} (ISO {x['iso18571_own_share']['overall']:.3f} "
+        f"{x['iso18571_own_share']['grade']}): one share does not serve both"])
 
 
 @njit(cache=True, **PYTHON_ENTRY)
