@@ -168,12 +168,16 @@ TABLE: dict[str, Label] = {
     "hinge_rotation_deg": _L("hinge rotation", "deg"),
     "hinge_energy_j": _L("hinge energy", "kJ", 1e-3),
     "secondary_impacts": _L("secondary impacts: roof / windshield contact points x solver steps", kind="count"),
-    "secondary_impulse_ns": _L("secondary impacts: normal impulse on the roof / windshield (the strike's measure)",
-                               "N s"),
-    "secondary_peak_force_n": _L("secondary impacts: largest one-step solver force (impulse / time step of a rigid "
-                                 "post on a rigid roof; scales with 1 / dt, not a physical peak)", "kN", 1e-3),
-    "first_secondary_impact.force_n": _L("first secondary impact: one-step solver force (impulse / time step, "
-                                         "not a physical peak)", "kN", 1e-3),
+    "secondary_impulse_ns": _L("secondary impacts: normal impulse on the roof / windshield", "N s"),
+    "secondary_peak_force_n": _L("secondary impacts: peak force of one step, all contact points (on the vehicle's "
+                                 "compliant roof the strike's force; on a rigid roof impulse / time step, not a "
+                                 "physical peak)", "kN", 1e-3),
+    "secondary_contact_stiffness_n_per_m": _L("secondary impacts: roof contact stiffness (platen-test secant; "
+                                              "none: rigid)", "kN/m", 1e-3),
+    "secondary_contact_damping_ns_per_m": _L("secondary impacts: roof contact damping", "N s/m"),
+    "separated_s": _L("support clear of the vehicle (simulation clock)", "s", digits=4),
+    "first_secondary_impact.force_n": _L("first secondary impact: force at its first contact point and step",
+                                         "kN", 1e-3),
     "first_secondary_impact.time_s": _L("first secondary impact: time (simulation clock)", "s", digits=4),
     "first_secondary_impact.height_m": _L("first secondary impact: height", "m"),
     "release.peak_force_n": _L("release: peak base force", "kN", 1e-3),
@@ -201,8 +205,8 @@ TABLE: dict[str, Label] = {
     "rail_deflection_m": _L("rail deflection (traffic face)", "m"),
     "post_rotation_deg": _L("largest post rotation", "deg"),
     "stroke_m": _L("cushion stroke", "m"),
-    "secondary_impact_force_n": _L("secondary impact: one-step solver force (impulse / time step, not a physical "
-                                   "peak)", "kN", 1e-3),
+    "secondary_impact_force_n": _L("secondary impact: peak force of one step, all contact points (impulse / time "
+                                   "step on a rigid roof)", "kN", 1e-3),
     "barrels_dispersed": _L("barrels scattered", kind="count"),
     # hardware key dimensions (vehicle.impact.test_record.KEY_DIMENSIONS)
     "length_m": _L("length", "m"),
@@ -255,6 +259,7 @@ TABLE: dict[str, Label] = {
     "exit_box_b_m": _L("exit box length B", "m"),
     "secondary_impact_first_s": _L("first secondary impact (roof / windshield)", "s", digits=4),
     "secondary_impact_impulse_ns": _L("secondary impacts: normal impulse on the roof / windshield", "N s"),
+    "secondary_impact_peak_force_n": _L("secondary impacts: peak force on the compliant roof", "kN", 1e-3),
     "secondary_impact_height_m": _L("height of the first secondary contact", "m"),
     # batch
     "score": _L("weighted score (sum of weight x value / limit)"),

@@ -127,13 +127,16 @@ def hardware_rows(summary: dict[str, Any], record: dict[str, Any] | None) -> tup
                 rows.append((key, _count(v) if isinstance(v, list) else v))
     hits = record.get("secondary_impacts") or []
     if hits:
-        # the strike's measure is its impulse; the solver's one-step force of a rigid post on a
-        # rigid roof (impulse / dt) is no physical peak and stays in the hardware section
-        impulse = sum(float(v.get("secondary_impulse_ns") or 0.0) for v in (summary.get("hardware") or {}).values()
-                      if isinstance(v, dict))
+        # the strike by its impulse, and by its peak force where the roof is compliant (a rigid
+        # strike's one-step force, impulse / dt, is no physical peak and stays in the hardware section)
+        devices = [v for v in (summary.get("hardware") or {}).values() if isinstance(v, dict)]
+        impulse = sum(float(v.get("secondary_impulse_ns") or 0.0) for v in devices)
         rows += [("secondary_impact_first_s", hits[0]["time_s"]),
                  ("secondary_impact_impulse_ns", impulse),
                  ("secondary_impact_height_m", hits[0]["height_m"])]
+        struck = [v for v in devices if v.get("secondary_peak_force_n")]
+        if struck and all(v.get("secondary_contact_stiffness_n_per_m") is not None for v in struck):
+            rows.append(("secondary_impact_peak_force_n", max(float(v["secondary_peak_force_n"]) for v in struck)))
     return rows, reasons
 
 
@@ -251,8 +254,7 @@ def hardware_section(summary: dict[str, Any], panels: dict[str, Any], record: di
 
 
 def _impulse_first(values: dict[str, Any]) -> dict[str, Any]:
-    """A hardware's figures with the secondary impacts' impulse (N s, the measure of a strike)
-    before the solver's one-step force (impulse / dt, no physical peak)."""
+    """A hardware's figures with the secondary impacts' impulse (N s) before their peak force."""
     if "secondary_impulse_ns" not in values or "secondary_peak_force_n" not in values:
         return values
     out: dict[str, Any] = {}

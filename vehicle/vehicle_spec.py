@@ -106,6 +106,28 @@ class SideCrushSpec(_PlasticLaw):
 
 
 @dataclass(frozen=True)
+class RoofSpec:
+    """The roof's stiffness against a struck object, from a roof-crush platen test (FMVSS 216 /
+    IIHS roof strength: a rigid plate pressed on the roof over the front seat while its force and
+    travel are measured): the secant stiffness `crush_force_n` / `crush_travel_m` (N/m), the
+    force the roof carries within that travel. `damping_ratio` is the viscous part of the
+    contact, as a fraction of critical for the striking body's mass (c = 2 zeta sqrt(k m)):
+    roof denting is mostly plastic, so a struck roof gives back little of the energy."""
+
+    crush_force_n: float
+    crush_travel_m: float
+    damping_ratio: float
+
+    @property
+    def stiffness_n_per_m(self) -> float:
+        return self.crush_force_n / self.crush_travel_m
+
+    def damping_ns_per_m(self, striker_mass_kg: float) -> float:
+        """The contact's damping coefficient (N s/m) for a striking body of that mass (kg)."""
+        return 2.0 * self.damping_ratio * (self.stiffness_n_per_m * striker_mass_kg) ** 0.5
+
+
+@dataclass(frozen=True)
 class VehicleSpec:
     """A test vehicle. Lengths in m from the ground / front of the vehicle as named."""
 
@@ -133,6 +155,7 @@ class VehicleSpec:
     # in when its interior is "auto"
     occupant_interior: str = "sedan_driver"
     steering: SteeringSpec | None = None  # None: front wheels fixed straight ahead
+    roof: RoofSpec | None = None  # None: the roof is as rigid as the rest of the body
 
     @property
     def cg_to_front_axle_m(self) -> float:
@@ -234,6 +257,7 @@ def vehicle_from_dict(data: dict, source: str) -> VehicleSpec:
         side_crush=side,
         occupant_interior=r.text("occupant_interior", "sedan_driver"),
         steering=_steering(r),
+        roof=_roof(r),
     )
     _check_geometry(spec, r)
     return spec
@@ -255,6 +279,16 @@ def _steering(r: FieldReader) -> SteeringSpec | None:
         handwheel_inertia_kgm2=t.number("handwheel_inertia_kgm2", low=0.0, high=1.0),
         steering_ratio=t.number("steering_ratio", low=1.0, high=50.0),
     )
+
+
+def _roof(r: FieldReader) -> RoofSpec | None:
+    """The `[roof]` table, or None where the file has none."""
+    if "roof" not in r.data:
+        return None
+    t = r.table("roof")
+    return RoofSpec(crush_force_n=t.positive("crush_force_n", high=1e6),
+                    crush_travel_m=t.positive("crush_travel_m", high=0.5),
+                    damping_ratio=t.number("damping_ratio", low=0.0, high=1.0))
 
 
 def _flag(t: FieldReader, key: str) -> bool:

@@ -88,7 +88,7 @@ def test_mash_3_61_sign_run_has_an_oiv_after_the_record(mash_3_61_sign):
 def test_mash_3_61_roof_strike_is_reported_and_bounded_by_momentum(mash_3_61_sign):
     """The falling post's strikes on the roof: reported with their impulse, which cannot exceed
     what the post and sign bring (their mass x (impact speed + g x time), reversed at most:
-    x 2); the solver's one-step force scales with 1 / dt and is labelled as such."""
+    x 2); the 1100C's compliant roof spreads it over many steps (a rigid one: impulse / dt)."""
     setup, spec, s = mash_3_61_sign
     hit = s["secondary_impact"]
     assert hit is not None and 0.0 < hit["first_time_s"] < s["duration_s"]
@@ -96,4 +96,4 @@ def test_mash_3_61_roof_strike_is_reported_and_bounded_by_momentum(mash_3_61_sig
     mass = spec.post_mass_kg + spec.panel_mass_kg
     bound = 2.0 * mass * (setup.speed_mps + 9.81 * s["duration_s"])
     assert 0.0 < hit["impulse_ns"] <= bound
-    assert hit["solver_peak_force_n"] * setup.dt_s <= hit["impulse_ns"] + 1e-9
+    assert hit["compliant"] and hit["peak_force_n"] * setup.dt_s < 0.05 * hit["impulse_ns"]

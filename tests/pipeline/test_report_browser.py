@@ -77,14 +77,13 @@ def test_every_image_decodes_and_the_header_fields_are_there(alone):
     assert check["title"].startswith("Test summary: MASH-3-61")
     assert fields["test_inertial_mass_kg"] == "1100 kg" and fields["impact_speed_kmh"] == "100 km/h"
     assert fields["impact_severity_kj"].startswith("n/a (head-on")
-    # the roof strike is stated by its impulse; the solver's one-step force is not on the sheet
-    assert fields["secondary_impact_impulse_ns"].endswith(" N s") and "secondary_impact_peak_force_n" not in fields
+    # the roof strike is stated by its impulse and, the 1100C's roof being compliant, its peak force
+    assert fields["secondary_impact_impulse_ns"].endswith(" N s") and fields["secondary_impact_peak_force_n"].endswith(" kN")
     # past the support the occupant coasts to the interior: an OIV, no ORA (and why)
     assert fields["oiv_x_mps"].endswith("m/s") and float(fields["flail_coasted_s"].split()[0]) > 0.0
     assert fields["ora_x_g"].startswith("n/a (") and "coasting" in fields["ora_x_g"]
     words = re.sub(r"<[^>]+>", " ", page)
-    assert words.index("normal impulse on the roof") < words.index("largest one-step solver force")
-    assert "not a physical peak" in words
+    assert words.index("normal impulse on the roof") < words.index("peak force of one step")
     assert check["verdicts"] == 3  # mash, nchrp350, occupant: the standards the run selects
 
 

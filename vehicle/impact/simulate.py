@@ -184,6 +184,7 @@ def _run(world, setup: ImpactSetup, throttle: ProgressThrottle) -> ImpactResult:
     world.vehicle_id = veh.id
     world.vehicle_links = veh.links
     world.vehicle_box = (veh.layout.body_box_center_m - veh.layout.sprung_com_m, veh.layout.body_box_half_m)
+    world.vehicle_roof = setup.vehicle.roof
     for hw in setup.hardware:
         hw.build(world)
     recorder = None

@@ -50,9 +50,11 @@ def hardware_response(r: ImpactResult) -> dict[str, dict]:
 def secondary_impact(r: ImpactResult) -> dict | None:
     """The released support's strikes on the vehicle at or above the windshield (roof,
     windshield), over the breakaway hardware: first time (s from first contact), lowest contact
-    height, contact-point steps, the normal impulse (N s, the dt-independent measure of the
-    strikes) and the solver's one-step peak force (`solver_peak_force_n`: impulse / dt of a rigid
-    post on a rigid roof, so it scales with 1 / dt and is no physical peak; see
+    height, contact-point steps, the normal impulse (N s) and the peak force (`peak_force_n`: the
+    largest force of one step, summed over its contact points). `compliant` says whether the
+    vehicle's roof was the spring-damper of its `[roof]` data (vehicle_spec.RoofSpec): then the peak
+    is the physical force of the strike, bounded and converging as dt falls; on a vehicle without
+    one the strike is rigid-on-rigid and the peak is impulse / dt, no physical figure (see
     vehicle.impact.hardware.breakaway_sign). None when nothing struck the vehicle that high."""
     t0 = r.impact_time_s or 0.0
     hits = [resp for resp in r.hardware_response.values()
@@ -63,7 +65,8 @@ def secondary_impact(r: ImpactResult) -> dict | None:
             "height_m": min(resp["first_secondary_impact"]["height_m"] for resp in hits),
             "contact_point_steps": sum(resp["secondary_impacts"] for resp in hits),
             "impulse_ns": sum(resp["secondary_impulse_ns"] for resp in hits),
-            "solver_peak_force_n": max(resp["secondary_peak_force_n"] for resp in hits)}
+            "peak_force_n": max(resp["secondary_peak_force_n"] for resp in hits),
+            "compliant": all(resp.get("secondary_contact_stiffness_n_per_m") is not None for resp in hits)}
 
 
 def impact_summary(r: ImpactResult, variant: str = "mash") -> dict:

@@ -25,6 +25,7 @@ class World:
     vehicle_id: int = -1  # set once the vehicle is built (hardware reads the vehicle's motion)
     vehicle_links: object = None  # the vehicle's link indices (vehicle_body.VehicleLinks) once built
     vehicle_box: tuple | None = None  # (centre in the sprung-body frame, half extents) of the body box
+    vehicle_roof: object = None  # the vehicle's roof stiffness (vehicle_spec.RoofSpec), None: rigid
     # (body, link) -> contactProcessingThreshold set on it (m), see `set_processing_threshold`.
     processing_threshold_m: dict = field(default_factory=dict)
     # link and base states as they stand between two steps, read once per body (readout.py)
@@ -59,6 +60,18 @@ class World:
     def close(self) -> None:
         if pb.isConnected(self.client):
             pb.disconnect(self.client)
+
+    def set_contact_compliance(self, body_id: int, links, stiffness_n_per_m: float, damping_ns_per_m: float) -> None:
+        """Make these links' contacts a spring-damper: pybullet's per-link contact stiffness (N/m)
+        and damping (N s/m), solved implicitly (the solver's ERP / CFM from k dt and c). Bullet
+        gives a contact in which either body has them the two bodies' stiffnesses in series and
+        their dampings summed (btManifoldResult::calculateCombinedContactStiffness / Damping); a
+        body without them counts as rigid (BT_LARGE_FLOAT) with 0.1 N s/m. The law is per contact
+        point: a contact of n points has n k. Checked against the closed form of a mass striking
+        the spring (tests/vehicle/test_roof_contact.py)."""
+        for link in links:
+            pb.changeDynamics(body_id, link, contactStiffness=stiffness_n_per_m, contactDamping=damping_ns_per_m,
+                              physicsClientId=self.client)
 
     def no_damping(self, body_id: int) -> None:
         """Zero pybullet's default linear/angular damping on the base and every link."""

@@ -29,12 +29,26 @@ With `plastic_moment_nm` > 0 the post bends at `hinge_height_m` (where the bumpe
 two revolute joints there (about Y, then X) driven by velocity motors held at 0 with their torque
 limited to M_p, a rigid-plastic hinge whose work |tau omega| dt is booked as `post_hinge`. The
 friction work of a sliding base is integrated from the constraint's force and the base point's
-velocity. After release the post and panel fly and fall; any contact with the vehicle at or
-above `windshield_height_m` is reported as a secondary impact (roof / windshield): the contact
-points and steps (`secondary_impacts`), the first, the largest normal force of one contact point
-in one step (`secondary_peak_force_n`: the solver's force, impulse / dt, of a rigid post on a
-rigid roof, so it scales with 1 / dt and is no physical peak) and the normal impulse summed over
-all of them (`secondary_impulse_ns`, N s: the dt-independent measure of the strike).
+velocity. After release the post and panel fly and fall; once they have separated from the vehicle (the
+first step with no contact between them, `separated_s`: the primary impact is over), any contact
+with the vehicle at or above `windshield_height_m` is a secondary impact (roof / windshield): the contact
+points and steps (`secondary_impacts`), the first, the largest normal force of the strike in one
+step, summed over its contact points (`secondary_peak_force_n`), and the normal impulse summed
+over all of them (`secondary_impulse_ns`, N s).
+
+Secondary contacts are compliant where the vehicle has a `[roof]` (vehicle_spec.RoofSpec): once
+the released support has separated from the vehicle (a step with no contact point between them),
+its links get pybullet's per-link contact stiffness k = the roof's platen-test secant stiffness
+and damping c = 2 zeta sqrt(k m_support) (`changeDynamics(contactStiffness, contactDamping)`).
+Bullet combines the two bodies of a contact in series, 1 / (1 / k_a + 1 / k_b), and sums their
+damping; the vehicle's body keeps its default (rigid: BT_LARGE_FLOAT; 0.1 N s/m), so every later
+contact of the support (roof, windshield, hood, ground) is the spring-damper k, c, per contact
+point (a face lying flat on a face makes 4 points, 4 k), solved implicitly: the peak force is
+bounded, v sqrt(k m) undamped, and converges under dt refinement, where a rigid contact's
+one-step force is impulse / dt. The support is taken rigid against the roof (its tube wall and
+panel stiffer than the roof's secant). The primary impact (the bumper and front on the support until
+it flies free) keeps the rigid contact. Without a `[roof]` the strike is rigid-on-rigid and its one-step
+force scales with 1 / dt (no physical peak; the impulse is then its measure).
 
 A frangible base may stand on a `[foundation]` in soil (`sign_foundation.py`): a block below
 grade tilting about a pivot against an elastic-plastic soil moment; the base spring then joins
@@ -216,6 +230,11 @@ class BreakawaySign(Hardware):
         self.state = BaseState()
         self.secondary: list[dict] = []
         self.secondary_impulse_ns = 0.0
+        self.secondary_peak_force_n: float | None = None  # largest summed normal force of one step
+        self.separated_s: float | None = None  # first step after release with no contact with the vehicle
+        self.contact_stiffness_n_per_m: float | None = None  # the secondary contact's, None: rigid
+        self.contact_damping_ns_per_m: float | None = None
+        self._sample_peak_n = 0.0  # largest step force since the last history sample
         self._client = -1
         self._z0 = 0.0
         self.foundation = Foundation(spec.foundation, self.xy) if spec.foundation is not None else None
@@ -421,10 +440,30 @@ class BreakawaySign(Hardware):
             else:
                 self._hold_elastic(world, time_s)
         elif pb.getNumBodies(physicsClientId=world.client):
-            for cp in pb.getContactPoints(bodyA=self.id, bodyB=self.vehicle_id, physicsClientId=world.client):
+            contacts = pb.getContactPoints(bodyA=self.id, bodyB=self.vehicle_id, physicsClientId=world.client)
+            if self.separated_s is None:
+                if not contacts:  # the primary impact is over: the support flies free of the vehicle
+                    self.separated_s = time_s
+                    if world.vehicle_roof is not None:
+                        self._make_compliant(world)
+                return
+            step_force = 0.0
+            for cp in contacts:
                 if cp[5][2] >= self.spec.windshield_height_m and cp[9] > 0.0:
                     self.secondary.append({"time_s": time_s, "height_m": cp[5][2], "force_n": cp[9]})
                     self.secondary_impulse_ns += cp[9] * world.dt_s
+                    step_force += cp[9]
+            if step_force > 0.0:
+                self.secondary_peak_force_n = max(self.secondary_peak_force_n or 0.0, step_force)
+                self._sample_peak_n = max(self._sample_peak_n, step_force)
+
+    def _make_compliant(self, world: World) -> None:
+        """The support's links get the roof's contact stiffness and damping (module doc)."""
+        roof = world.vehicle_roof
+        k = roof.stiffness_n_per_m
+        c = roof.damping_ns_per_m(self.spec.post_mass_kg + self.spec.panel_mass_kg)
+        world.set_contact_compliance(self.id, self._links, k, c)
+        self.contact_stiffness_n_per_m, self.contact_damping_ns_per_m = k, c
 
     def body_ids(self) -> list[int]:
         return [self.id]
@@ -451,15 +490,14 @@ class BreakawaySign(Hardware):
 
     def history_sample(self) -> dict[str, float]:
         """The response now, for its time history: the base's slide (m), the hinge's largest
-        rotation so far (deg), whether the post is released (0 / 1) and the largest contact force
-        of a secondary impact (roof / windshield) since the last sample (N, 0 without one)."""
-        seen = getattr(self, "_history_seen", 0)
-        new = self.secondary[seen:]
-        self._history_seen = len(self.secondary)
+        rotation so far (deg), whether the post is released (0 / 1) and the largest force of a
+        secondary impact (roof / windshield) in one step since the last sample, summed over its
+        contact points (N, 0 without one)."""
+        peak, self._sample_peak_n = self._sample_peak_n, 0.0
         return {"base_slide_m": float(self.state.slide_m),
                 "hinge_rotation_deg": float(np.degrees(self.hinge_rotation_rad)),
                 "released": 0.0 if self.intact else 1.0,
-                "secondary_impact_force_n": max((float(e["force_n"]) for e in new), default=0.0)}
+                "secondary_impact_force_n": float(peak)}
 
     def response(self) -> dict[str, object]:
         """`released_s` and `release["sim_time_s"]` are simulation times (the hardware does not
@@ -476,8 +514,11 @@ class BreakawaySign(Hardware):
                 "hinge_rotation_deg": float(np.degrees(self.hinge_rotation_rad)), "hinge_energy_j": self.hinge_energy_j,
                 "secondary_impacts": len(self.secondary),
                 "first_secondary_impact": self.secondary[0] if self.secondary else None,
-                "secondary_peak_force_n": max((c["force_n"] for c in self.secondary), default=None),
+                "secondary_peak_force_n": self.secondary_peak_force_n,
                 "secondary_impulse_ns": self.secondary_impulse_ns,
+                "separated_s": self.separated_s,
+                "secondary_contact_stiffness_n_per_m": self.contact_stiffness_n_per_m,
+                "secondary_contact_damping_ns_per_m": self.contact_damping_ns_per_m,
                 "foundation": self.foundation.response() if self.foundation is not None else None}
 
 
