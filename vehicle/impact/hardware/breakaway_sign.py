@@ -25,30 +25,30 @@ the SS-118 base, where a clamped plate lifts at about the clamp force times the 
 lever, 51 kN x 0.05-0.1 m; the pin is the nearer bound.) The release state (which part, when,
 what triggered it, the energy and impulse it took, its peak force) is in `response()["release"]`.
 
-With `plastic_moment_nm` > 0 the post bends at `hinge_height_m` (where the bumper loads it):
-two revolute joints there (about Y, then X) driven by velocity motors held at 0 with their torque
+With `plastic_moment_nm` > 0 the post bends at `hinge_height_m` (where the bumper loads it): two
+revolute joints there (about Y, then X) driven by velocity motors held at 0 with their torque
 limited to M_p, a rigid-plastic hinge whose work |tau omega| dt is booked as `post_hinge`. The
 friction work of a sliding base is integrated from the constraint's force and the base point's
-velocity. After release the post and panel fly and fall; once they have separated from the vehicle (the
-first step with no contact between them, `separated_s`: the primary impact is over), any contact
-with the vehicle at or above `windshield_height_m` is a secondary impact (roof / windshield): the contact
-points and steps (`secondary_impacts`), the first, the largest normal force of the strike in one
-step, summed over its contact points (`secondary_peak_force_n`), and the normal impulse summed
-over all of them (`secondary_impulse_ns`, N s).
+velocity. After release the post and panel fly and fall; once they have separated from the vehicle
+(the first step with no contact between them, `separated_s`: the primary impact is over), any
+contact with the vehicle at or above `windshield_height_m` is a secondary impact (roof /
+windshield): the contact points and steps (`secondary_impacts`), the first, the largest normal
+force of the strike in one step, summed over its contact points (`secondary_peak_force_n`), and the
+normal impulse summed over all of them (`secondary_impulse_ns`, N s).
 
-Secondary contacts are compliant where the vehicle has a `[roof]` (vehicle_spec.RoofSpec): once
-the released support has separated from the vehicle (a step with no contact point between them),
-its links get pybullet's per-link contact stiffness k = the roof's platen-test secant stiffness
-and damping c = 2 zeta sqrt(k m_support) (`changeDynamics(contactStiffness, contactDamping)`).
-Bullet combines the two bodies of a contact in series, 1 / (1 / k_a + 1 / k_b), and sums their
-damping; the vehicle's body keeps its default (rigid: BT_LARGE_FLOAT; 0.1 N s/m), so every later
-contact of the support (roof, windshield, hood, ground) is the spring-damper k, c, per contact
-point (a face lying flat on a face makes 4 points, 4 k), solved implicitly: the peak force is
-bounded, v sqrt(k m) undamped, and converges under dt refinement, where a rigid contact's
-one-step force is impulse / dt. The support is taken rigid against the roof (its tube wall and
-panel stiffer than the roof's secant). The primary impact (the bumper and front on the support until
-it flies free) keeps the rigid contact. Without a `[roof]` the strike is rigid-on-rigid and its one-step
-force scales with 1 / dt (no physical peak; the impulse is then its measure).
+Secondary contacts are compliant where the vehicle has a `[roof]` (vehicle_spec.RoofSpec): once the
+released support has separated from the vehicle (a step with no contact point between them), its
+links get pybullet's per-link contact stiffness k = the roof's platen-test secant stiffness and
+damping c = 2 zeta sqrt(k m_support) (`changeDynamics(contactStiffness, contactDamping)`). Bullet
+combines the two bodies of a contact in series, 1 / (1 / k_a + 1 / k_b), and sums their damping;
+the vehicle's body keeps its default (rigid: BT_LARGE_FLOAT; 0.1 N s/m), so every later contact of
+the support (roof, windshield, hood, ground) is the spring-damper k, c, per contact point (a face
+lying flat on a face makes 4 points, 4 k), solved implicitly: the peak force is bounded,
+v sqrt(k m) undamped, and converges under dt refinement, where a rigid contact's one-step force is
+impulse / dt. The support is taken rigid against the roof (its tube wall and panel stiffer than the
+roof's secant). The primary impact (the bumper and front on the support until it flies free) keeps
+the rigid contact. Without a `[roof]` the strike is rigid-on-rigid and its one-step force scales
+with 1 / dt (no physical peak; the impulse is then its measure).
 
 A frangible base may stand on a `[foundation]` in soil (`sign_foundation.py`): a block below
 grade tilting about a pivot against an elastic-plastic soil moment; the base spring then joins
