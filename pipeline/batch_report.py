@@ -6,8 +6,7 @@ test.
 
 What is plotted: the criteria the selected standards judge (the verdict rows of the variants'
 results), the ranking value and the score's criteria, and the hardware response (dynamic
-deflection, working width, cushion stroke, velocity change, the secondary impacts' impulse: the
-strike's measure, not the solver's one-step force); a column whose values equal an earlier one's in every variant (`asi` and
+deflection, working width, cushion stroke, velocity change, the secondary impacts' impulse); a column whose values equal an earlier one's in every variant (`asi` and
 `asi_butterworth13` when ASI uses the 13 Hz filter) is shown once.
 
 Best / worst traces: the lateral acceleration ay for a redirective test (a barrier's length of
