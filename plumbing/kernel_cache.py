@@ -86,6 +86,11 @@ def _module_file(root: Path, dotted: str) -> Path | None:
 
 def _imported_files(root: Path, path: Path) -> frozenset[Path]:
     """Files under root that `path` imports at module level (absolute imports)."""
+    return _imports(root, path, path.stat().st_mtime_ns)
+
+
+@functools.cache
+def _imports(root: Path, path: Path, _mtime_ns: int) -> frozenset[Path]:
     out = set()
     for node in module_level(parse(path).body):
         if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
@@ -98,17 +103,21 @@ def _imported_files(root: Path, path: Path) -> frozenset[Path]:
     return frozenset(out)
 
 
+SELF = Path("plumbing", "kernel_cache.py")  # this file: it compiles nothing into a kernel
+
+
 def dependencies(path: Path, root: Path = ROOT) -> list[Path]:
     """Every file under root (the repository) that `path` imports at module level, directly or
-    through other imports (not itself)."""
+    through other imports (not itself, nor this module, which every kernel module imports for
+    its `njit` and which puts nothing into the machine code)."""
     path, root = path.resolve(), root.resolve()
-    seen, todo = set(), [path]
+    seen, todo = {root / SELF}, [path]
     while todo:
         for dep in _imported_files(root, todo.pop()):
             if dep not in seen and dep != path:
                 seen.add(dep)
                 todo.append(dep)
-    return sorted(seen)
+    return sorted(seen - {root / SELF})
 
 
 def source_key(path: Path, root: Path = ROOT) -> str:

@@ -24,6 +24,7 @@ def test_every_kernel_module_is_found_and_its_imports_followed():
             "kernel_data.py", "spatial.py", "hysteresis.py"} <= deps
     assert "rhs.py" not in deps and "simulate.py" not in deps
     # kernel_data imports contact / belts for annotations only: not a dependency of spatial;
-    # kernel_options holds the numba flags of its callee-only kernels, kernel_cache its njit
+    # kernel_options holds the numba flags of its callee-only kernels (plumbing/kernel_cache.py,
+    # where its njit comes from, compiles nothing into it)
     assert {p.name for p in dependencies(kernels["spatial"])} == {
-        "kernel_data.py", "kernel_options.py", "kernel_cache.py"}
+        "kernel_data.py", "kernel_options.py"}

@@ -41,8 +41,11 @@ def test_the_key_follows_the_content_of_the_file_and_its_imports_not_its_place(t
     key = kernel_cache.source_key(a / "pkg" / "caller.py", a)
     assert key == kernel_cache.source_key(b / "pkg" / "caller.py", b)  # another checkout
     assert {p.name for p in kernel_cache.dependencies(a / "pkg" / "caller.py", a)} == {
-        "consts.py", "leaf.py", "kernel_cache.py"}
+        "consts.py", "leaf.py"}
     (b / "pkg" / "other.py").write_text("X = 2\n")  # not imported by caller.py
+    assert kernel_cache.source_key(b / "pkg" / "caller.py", b) == key
+    with open(b / "plumbing" / "kernel_cache.py", "a") as fh:  # where njit comes from
+        fh.write("# a comment\n")
     assert kernel_cache.source_key(b / "pkg" / "caller.py", b) == key
     (b / "pkg" / "consts.py").write_text("K = 2.0\n")  # a constant compiled into g
     assert kernel_cache.source_key(b / "pkg" / "caller.py", b) != key
