@@ -279,31 +279,6 @@ def test_restarted_batch_skips_what_is_done_and_loses_nothing(local_batch, tmp_p
     pd.testing.assert_frame_equal(again.drop(columns=["wall_s"]), table.drop(columns=["wall_s"]))
 
 
-# two short pybullet impacts (0.3 s of the sand-barrel array, no occupant, the two test
-# vehicles): ~1 s CPU each, run four times (local, in this process, one worker, two workers)
-CLUSTER_DESIGN = """
-[batch]
-name = "cluster"
-rank_by = "ora_x_g"
-keep = "none"
-
-[base.source]
-kind = "impact"
-test = "MASH-3-31"
-hardware = "sand-barrels"
-
-[base.source.overrides]
-"sim.duration_s" = 0.3
-
-[base.occupant]
-enabled = false
-
-[grid]
-"source.overrides.test.vehicle" = ["1100C", "2270P"]
-"source.overrides.test.speed_kmh" = [100.0]
-"""
-
-
 @pytest.fixture(scope="module")
 def loopback(tmp_path_factory):
     """A real `dask scheduler` and one `dask worker` process on loopback
@@ -345,30 +320,32 @@ def cluster_pids(address: str) -> set[int]:
 
 
 @pytest.mark.slow
-def test_batch_on_one_then_two_loopback_workers_gives_the_local_results(tmp_path, loopback):
-    """`roadside batch --scheduler` with one worker, then with two: the results are those of
+def test_batch_on_one_then_two_loopback_workers_gives_the_local_results(local_batch, tmp_path,
+                                                                        loopback):
+    """`roadside batch --scheduler` with one worker, then with two, on the local batch's design
+    (the synthetic record, one variant failing inside its worker): the results are those of
     the local batch and of the variants run one after another in this process, to 1e-12. How
-    much faster two workers are is a benchmark's figure (benchmarks/bench_batch_scaling.py),
-    not asserted here."""
-    pytest.importorskip("vehicle.impact.setup")
+    much faster two workers are is a benchmark's figure (benchmarks/bench_batch_scaling.py, on
+    pybullet impacts), not asserted here."""
     assert cluster_workers(loopback) == 1, "this test runs first on the module's cluster"
     from pipeline.batch import run_variant
 
-    designs = tmp_path / "cluster.toml"
-    designs.write_text(CLUSTER_DESIGN)
-    local = batch_json(designs, tmp_path / "local", "--workers", "2")
-    assert local["failed"] == 0 and len(local["ran"]) == 2
-    expected = cluster_table(tmp_path / "local")
+    designs, local_out, _ = local_batch
+    expected = cluster_table(local_out)
+    assert list(expected["status"]).count("ok") == 3
 
-    # the variants one after another in this process: the same criteria to 1e-12
+    # the variants one after another in this process: the same status and criteria to 1e-12
     design = load_design(designs)
     by_name = expected.set_index("variant")
+    compared = 0
     for v in design.variants:
         record = run_variant(v.raw, design.keep, None)
-        assert record["status"] == "ok", record["error"]
-        for name, value in record["criteria"].items():
+        assert record["status"] == by_name.loc[v.name, "status"], record["error"]
+        for name, value in record.get("criteria", {}).items():
             if isinstance(value, float) and name in by_name.columns:
                 assert by_name.loc[v.name, name] == pytest.approx(value, rel=1e-12, abs=1e-15), name
+                compared += 1
+    assert compared >= 3 * 6  # the OIVs, ORAs, THIV and ASI of each finished variant at least
 
     one = batch_json(designs, tmp_path / "one", "--scheduler", loopback.address)
     one_pids = cluster_pids(loopback.address)
@@ -376,7 +353,7 @@ def test_batch_on_one_then_two_loopback_workers_gives_the_local_results(tmp_path
     two = batch_json(designs, tmp_path / "two", "--scheduler", loopback.address)
     two_pids = cluster_pids(loopback.address)
     for run, out, pids in ((one, "one", one_pids), (two, "two", two_pids)):
-        assert run["failed"] == 0 and sorted(run["ran"]) == sorted(local["ran"])
+        assert run["failed"] == 1 and sorted(run["ran"]) == sorted(expected["variant"])
         # run by that cluster's worker processes, not by a stand-in local cluster
         assert worker_pids(tmp_path / out) <= pids
         pd.testing.assert_frame_equal(cluster_table(tmp_path / out), expected, check_exact=False,
