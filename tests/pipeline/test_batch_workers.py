@@ -80,12 +80,15 @@ def test_ctrl_c_in_a_terminal_stops_the_batch_without_worker_tracebacks(tmp_path
         signal.signal(signal.SIGINT, signal.SIG_DFL)
         os.execv(roadside, [roadside, "batch", str(design), "-o", str(tmp_path / "out"),
                             "--workers", "2", "--no-cache"])
-    out, started, sent = b"", None, False
+    out, at_bar, sent = b"", None, False
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
-        if started is None and b"variants" in out:
-            started = time.monotonic()  # the progress bar: the workers are running variants
-        if not sent and started is not None and time.monotonic() - started > 2.0:
+        if at_bar is None and b"variants" in out:
+            at_bar = _children_cpu_s(pid)  # the progress bar: the cluster is up, its workers idle
+        # Ctrl-C once each worker has spent 0.5 CPU-s more than when the bar started: an idle
+        # Dask worker spends about 0.01 CPU-s a second, so each is inside a variant's impact
+        if not sent and at_bar is not None and len(at_bar) == 2 and all(
+                cpu - at_bar.get(kid, cpu) >= 0.5 for kid, cpu in _children_cpu_s(pid).items()):
             workers = _children_cmdlines(pid)
             os.write(fd, b"\x03")  # what the terminal turns into SIGINT for the whole group
             sent = True
@@ -107,17 +110,39 @@ def test_ctrl_c_in_a_terminal_stops_the_batch_without_worker_tracebacks(tmp_path
     assert len(workers) == 2 and not any("spawn_main" in c for c in workers), workers
 
 
-def _children_cmdlines(pid: int) -> list[str]:
-    """The command lines of a process's children (Linux /proc): a forked worker's is its
-    parent's, a spawned one's runs multiprocessing.spawn.spawn_main."""
+def _children(pid: int) -> list[str]:
+    """The process ids of a process's children (Linux /proc)."""
     import glob
 
     kids = []
     for path in glob.glob(f"/proc/{pid}/task/*/children"):
         with open(path) as f:
             kids += f.read().split()
+    return kids
+
+
+def _children_cpu_s(pid: int) -> dict[str, float]:
+    """Each child's own CPU seconds so far, user + system (Linux /proc/<pid>/stat: utime and
+    stime, fields 14 and 15, in clock ticks)."""
+    import os
+
+    tick = os.sysconf("SC_CLK_TCK")
+    out = {}
+    for kid in _children(pid):
+        try:
+            with open(f"/proc/{kid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()  # after the command's name
+        except (FileNotFoundError, ProcessLookupError):
+            continue
+        out[kid] = (int(fields[11]) + int(fields[12])) / tick
+    return out
+
+
+def _children_cmdlines(pid: int) -> list[str]:
+    """The command lines of a process's children (Linux /proc): a forked worker's is its
+    parent's, a spawned one's runs multiprocessing.spawn.spawn_main."""
     out = []
-    for kid in kids:
+    for kid in _children(pid):
         try:
             with open(f"/proc/{kid}/cmdline", "rb") as f:
                 out.append(f.read().replace(b"\0", b" ").decode())
