@@ -99,14 +99,20 @@ def test_default_run_writes_a_complete_run_folder(default_run):
 
 @pytest.mark.slow
 def test_run_folder_scenario_reruns_the_same_run(default_run, tmp_path):
-    """scenario.toml in a run folder is the resolved input: running it reproduces the run (same
-    stage keys, so everything comes from the cache, and the same values)."""
+    """scenario.toml in a run folder is the resolved input: read as `roadside run` reads it, it
+    is the default scenario, and running it reproduces the run (same stage keys, so everything
+    comes from the cache, and the same values). Run without a run folder: writing one from the
+    cache is test_table_is_printed_and_cache_skips_every_stage's and the real subprocess's."""
+    from pipeline.run import execute
+    from pipeline.scenario import default_scenario, load_scenario
+    from pipeline.stages import StageCache
+
     out, cache, first = default_run
-    res = invoke("run", out / "scenario.toml", "-o", tmp_path / "again", "--cache", cache, "--json")
-    assert res.exit_code == 0, res.output
-    again = json.loads(res.stdout)
+    scenario = load_scenario(out / "scenario.toml")
+    assert scenario.resolved == default_scenario().resolved
+    again = execute(scenario, None, StageCache(cache)).summary
     assert again["stage_keys"] == first["stage_keys"] and again["stages_executed"] == []
-    assert again["criteria"] == first["criteria"]
+    assert again["criteria"] == first["criteria"] and again["verdicts"] == first["verdicts"]
 
 
 def default_scenario_file(folder: Path, recording: bool = False, **criteria) -> Path:
