@@ -42,6 +42,8 @@ def test_spawned_elsewhere(monkeypatch):
     assert _worker_start_method() == "spawn"
 
 
+# four 0.4 s sand-barrel impacts, about 1.2 CPU-s each: the Ctrl-C below reaches both workers
+# inside their first one, which each finishes before the cluster closes; the others never start
 DESIGN = """
 [batch]
 name = "ctrl-c"
@@ -50,6 +52,8 @@ keep = "none"
 kind = "impact"
 test = "MASH-3-31"
 hardware = "sand-barrels"
+[base.source.overrides]
+"sim.duration_s" = 0.4
 [base.occupant]
 enabled = false
 [grid]
