@@ -420,7 +420,7 @@ LOCAL_WORKER_CONFIG = {
 # after the fork); a notebook kernel or a threaded application gets spawned workers. Then the
 # only threads at the fork are Dask's own (event loop, process watchers; Dask offers "fork" as
 # a setting) and native pools with fork handlers (OpenBLAS). Variants run in the workers only,
-# so no pybullet physics client and no compiled numba kernel is forked (reading an impact design
+# so no pybullet physics client is forked (reading an impact design
 # imports the pybullet module, which then comes along unused). Not on macOS, where forking a
 # threaded process is unsafe.
 
