@@ -18,8 +18,10 @@
   path is keyword-only.
 - chest: "rigid" (the default: the seed's rigid thorax), "deflecting" (opt-in: the sternum of
   occupant/sternum.py, calibrated in occupant/thorax.py, on the body's "upper_torso" and its
-  "chest" sphere; the sternum starts undeflected and at rest; belted deflections overestimate,
-  docs/occupant-model.md) or a `Sternum` (kernel_data.py) with other parameters.
+  "chest" sphere; the sternum starts undeflected and at rest; its belt share is that of the
+  number of the restraint's belts wrapping the chest sphere, occupant/thorax.py
+  `belt_share_for`; belted deflections overestimate, docs/occupant-model.md) or a `Sternum`
+  (kernel_data.py) with other parameters (its belt share kept).
 - applied_forces: [(segment name, point in the segment frame from its CG (m), force(t) ->
   (n, 3) N in vehicle coordinates), ...] and joint_torques: force(t) -> (n, nv) generalised
   joint forces (the v layout of occupant/body.py), both sampled on the base-motion grid: loads
@@ -295,8 +297,9 @@ def simulate(
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
         raise InputError("simulate: q0 / v0 contain non-finite values")
     from occupant.kernel_data import Sternum
-    from occupant.thorax import sternum_for
+    from occupant.thorax import belt_share_for, sternum_for
 
+    chest_from_data = not isinstance(chest, Sternum)  # a given Sternum keeps its belt share
     if isinstance(chest, Sternum):
         sternum, chest = chest, "deflecting"
     elif chest in ("deflecting", "rigid"):
@@ -313,6 +316,11 @@ def simulate(
     restraint = NO_RESTRAINT if restraint is None else restraint
     belts = restraint.belt_model(body.sphere_names, body.sphere_radius)
     belt_names = [b.name for b in restraint.belts]
+    if chest_from_data and sternum.segment >= 0:
+        # the belt share of the arrangement on the chest: the belts wrapping its sphere
+        # (occupant/thorax.py BELT_ARRANGEMENTS)
+        sternum = sternum._replace(belt_share=belt_share_for(
+            int(np.count_nonzero(belts.sphere == sternum.sphere))))
     pair_dmax = np.zeros(contact.pair_sphere.shape[0])
     belts, sh_pos, sh_side = belt_shoulder_points(body, belts, y0[: body.nq])
     belt_state = initial_belt_state(belts, sphere_positions(body, y0[: body.nq]), body.sphere_radius,

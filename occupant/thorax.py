@@ -29,7 +29,10 @@ In the occupant model the law holds the sternum (occupant/sternum.py) to the upp
 `hub_impact_sternum` runs the hub test through the sternum's law kernel with its mass (no mass:
 `hub_impact` exactly). The belt case (`rate_belt`, `fit_belt_share`): the Kent et al. 2004
 table-top diagonal belt tests, in which the belt's compressive load p_b deflects the sternum
-through the belt share phi: phi p_b = F(d, rate) (thorax_belt_kent2004.toml).
+through the belt share phi: phi p_b = F(d, rate) (thorax_belt_kent2004.toml). phi is per belt
+arrangement (`BELT_ARRANGEMENTS`, `belt_share_for`): one belt on the chest takes the share fitted
+to Kent's single diagonal belt, two belts the share fitted to Kent's double diagonal (X) belts,
+the law fixed in both fits.
 """
 
 from __future__ import annotations
@@ -134,21 +137,43 @@ STERNUM_SEGMENT = "upper_torso"
 STERNUM_SPHERE = "chest"
 BELT_DATA = "thorax_belt_kent2004"
 
+SINGLE_BELT = "subject"  # the data file's tables of the single diagonal belt's subjects
+DOUBLE_BELT = "double_belt_subject"  # and of the double diagonal belts' subjects
+
+# belts wrapping the chest sphere -> (the Kent et al. 2004 set-up whose fit gives the share, the
+# data file's [fit] key of the share, its tables of that set-up's subjects);
+# thorax_belt_kent2004.toml says which shipped restraint has which
+BELT_ARRANGEMENTS = {1: ("single diagonal belt", "belt_share", SINGLE_BELT),
+                     2: ("double diagonal (X) belts", "double_belt_share", DOUBLE_BELT)}
+
+
+def belt_arrangement(n_chest_belts: int) -> tuple[str, str, str]:
+    """The `BELT_ARRANGEMENTS` entry of `n_chest_belts` belts on the chest sphere: one belt the
+    single diagonal belt's, two or more the double diagonal belts'; none the single belt's (no
+    belt then loads the sternum, so its share acts on nothing)."""
+    return BELT_ARRANGEMENTS[min(max(int(n_chest_belts), 1), 2)]
+
+
+def belt_share_for(n_chest_belts: int, doc: dict | None = None) -> float:
+    """phi for `n_chest_belts` belts wrapping the chest sphere (`belt_arrangement`)."""
+    doc = doc or load_calibration(BELT_DATA)
+    return float(doc["fit"][belt_arrangement(n_chest_belts)[1]])
+
 
 def sternum_for(body, rigid: bool = False, law: ThoraxLaw | None = None,
-                belt_share: float | None = None):
+                belt_share: float | None = None, n_chest_belts: int = 1):
     """The `Sternum` (occupant/kernel_data.py) of the deflecting chest on the body's upper torso
-    and chest sphere: the fitted law, the sternal mass of the hub data file, the belt share
-    fitted to Kent et al. 2004 (`fit_belt_share`); a rigid chest when asked or when the body
-    has no such segment or sphere. Its frontal contact pairs are set by `simulate` from the
-    interior (occupant/simulate.py `front_pairs`)."""
+    and chest sphere: the fitted law, the sternal mass of the hub data file, the belt share of
+    `n_chest_belts` belts on the chest (`belt_share_for`) unless `belt_share` is given; a rigid
+    chest when asked or when the body has no such segment or sphere. Its frontal contact pairs
+    are set by `simulate` from the interior (occupant/simulate.py `front_pairs`)."""
     from occupant.kernel_data import Sternum, rigid_sternum
 
     if rigid or STERNUM_SEGMENT not in body.segment_names or STERNUM_SPHERE not in body.sphere_names:
         return rigid_sternum()
     doc = load_calibration(DATA)
     law = law or fitted_law(doc)
-    phi = float(load_calibration(BELT_DATA)["fit"]["belt_share"]) if belt_share is None else belt_share
+    phi = belt_share_for(n_chest_belts) if belt_share is None else float(belt_share)
     return Sternum(int(body.segment_names.index(STERNUM_SEGMENT)),
                    int(body.sphere_names.index(STERNUM_SPHERE)),
                    float(doc["model"]["sternum_mass_kg"]), float(law.k1_n_per_m),
@@ -313,10 +338,6 @@ BELT_NAME = "thorax-belt-kent2004"
 BELT_GRID_POINTS = 25
 
 
-SINGLE_BELT = "subject"  # the data file's tables of the single diagonal belt's subjects
-DOUBLE_BELT = "double_belt_subject"  # and of the double diagonal belts' (a check, not fitted)
-
-
 def belt_subjects(doc: dict | None = None,
                   key: str = SINGLE_BELT) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """(name, deflection mm, force N) of each male subject's loading branch (key: which belt
@@ -401,20 +422,25 @@ def rate_belt(law: ThoraxLaw | None = None, belt_share: float | None = None,
 
 def double_belt_check(law: ThoraxLaw | None = None, belt_share: float | None = None,
                       doc: dict | None = None) -> dict:
-    """Not fitted: Kent et al. 2004's double diagonal belts against the single belt's share.
-    The model's table-top force F(d, rate) / phi against the double-belt subjects' mean curve
-    (ISO/TS 18571), at the single belt's phi and at the phi the same fit to them gives."""
+    """Kent et al. 2004's double diagonal belts: the model's table-top force F(d, rate) / phi
+    against the double-belt subjects' mean curve (ISO/TS 18571), at the single belt's phi
+    (`belt_share`, the data file's unless given), at the two-belt share the data file stores and
+    at the phi the closed-form fit to them gives with the law fixed (`fit_belt_share`)."""
     from criteria.comparison.iso18571 import rate_samples
 
     doc = doc or load_calibration(BELT_DATA)
     law = law or fitted_law()
     phi = float(doc["fit"]["belt_share"]) if belt_share is None else float(belt_share)
+    stored = float(doc["fit"]["double_belt_share"])
     own = fit_belt_share(law, doc, DOUBLE_BELT)
     rate = float(doc["model"]["rate_mps"])
     grid, ref = belt_mean_curve(doc, DOUBLE_BELT)
     return {"subjects": [name for name, _, _ in belt_subjects(doc, DOUBLE_BELT)],
-            "deflection_range_mm": float(grid[-1]), "belt_share": phi, "own_belt_share": own,
+            "deflection_range_mm": float(grid[-1]), "belt_share": phi,
+            "double_belt_share": stored, "own_belt_share": own,
             "iso18571": rate_samples(ref, table_top_belt_force(law, phi, grid, rate)).to_dict(),
+            "iso18571_double_share": rate_samples(
+                ref, table_top_belt_force(law, stored, grid, rate)).to_dict(),
             "iso18571_own_share": rate_samples(
                 ref, table_top_belt_force(law, own, grid, rate)).to_dict()}
 
@@ -428,7 +454,7 @@ class ThoraxBeltResult:
     notes: str
     parameters: dict
     rating: dict  # rate_belt()
-    double_belt: dict  # double_belt_check(): predicted, not fitted
+    double_belt: dict  # double_belt_check(): the two-belt share's fit and rating
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -444,8 +470,11 @@ def run_thorax_belt() -> ThoraxBeltResult:
                "male PMHS (occupant/data/calibration/thorax_belt_kent2004.toml)",
         notes="component model: the sternum of the occupant model (hub-fitted law, unchanged) "
               "under a belt at 0.8 m/s, the back on the table; the belt share phi FITTED to the "
-              "seven subjects' loading branches",
-        parameters={"belt_share": r["belt_share"], "rate_mps": r["rate_mps"],
+              "seven subjects' loading branches (one belt on the chest), the two-belt share to "
+              "the six males of the double diagonal belts (two belts on the chest)",
+        parameters={"belt_share": r["belt_share"],
+                    "double_belt_share": float(doc["fit"]["double_belt_share"]),
+                    "rate_mps": r["rate_mps"],
                     "k1_n_per_m": law.k1_n_per_m, "k3_n_per_m3": law.k3_n_per_m3,
                     "c_ns_per_m": law.c_ns_per_m, "cq_ns2_per_m2": law.cq_ns2_per_m2,
                     "ramp_m": law.ramp_m},
@@ -465,11 +494,11 @@ def describe_thorax_belt(r: ThoraxBeltResult) -> str:
         f"{hub['overall']:.3f} {hub['grade']})",
         f"  force at each subject's largest deflection (29-58 mm): model / measured "
         f"{g['ratio_mean']:.2f} mean ({g['ratio_min']:.2f}-{g['ratio_max']:.2f})",
-        f"  predicted, not fitted: double diagonal belts, {len(x['subjects'])} males to "
-        f"{x['deflection_range_mm']:.1f} mm: ISO/TS 18571 {x['iso18571']['overall']:.3f} "
-        f"{x['iso18571']['grade']} at this phi; the same fit to them gives phi = "
-        f"{x['own_belt_share']:.3f} (ISO {x['iso18571_own_share']['overall']:.3f} "
-        f"{x['iso18571_own_share']['grade']}): one share does not serve both"])
+        f"  two belts on the chest: phi = {x['double_belt_share']:.3f} FITTED to the double "
+        f"diagonal belts, {len(x['subjects'])} males to {x['deflection_range_mm']:.1f} mm: ISO/TS "
+        f"18571 {x['iso18571_double_share']['overall']:.3f} "
+        f"{x['iso18571_double_share']['grade']} (at the single belt's phi: "
+        f"{x['iso18571']['overall']:.3f} {x['iso18571']['grade']})"])
 
 
 @njit(cache=True, **PYTHON_ENTRY)

@@ -13,12 +13,14 @@ Beside them, three what-ifs that need no rerun:
   cone of half-angle alpha about n loads the sternum (the pressure of a belt of tension T on a
   sphere is T per radian of wrap, radial), its half-angle fitted to the Kent et al. 2004 table-top
   case the way phi is (there the belt's ends are pulled straight back, a 180 deg wrap about n, so
-  the patch share is sin(alpha) and sin(alpha) = phi);
+  the patch share is sin(alpha) and sin(alpha) = phi, phi the run's share);
 - the share that would hold the deflection to 30 mm under the same belt load (the law's static
   force at 30 mm / the belts' compressive load);
 - the Kent table-top force that puts the same load on the sternum (Q / phi) and each Kent male
-  subject's deflection at that force, extrapolated along the last 5 mm of its loading branch when
-  the force is beyond the subject's largest (marked).
+  subject's deflection at that force, extrapolated along the last 10 mm of its loading branch when
+  the force is beyond the subject's largest (marked): the subjects of the set-up whose fit gives
+  the run's share (one belt on the chest: the single diagonal belt's seven; two: the double
+  diagonal belts' six; occupant.thorax.belt_arrangement).
 
 The cases: `default` the embedded default scenario (MASH 3-11 pickup into the MGS-like guardrail,
 lap + torso belt; the pybullet impact runs first, about a minute), `nbdl` the NBDL 15 g volunteer
@@ -108,14 +110,15 @@ def kent_patch_angle(phi: float) -> float:
     return 0.5 * (lo + hi)
 
 
-def kent_deflections_at(force_n: float) -> list[dict]:
+def kent_deflections_at(force_n: float, key: str = "subject") -> list[dict]:
     """Each Kent 2004 male subject's table-top deflection (mm) at a belt force (N): on its loading
     branch, or beyond its largest force along the least-squares line of the last 10 mm of it
-    (extrapolated: True; None where that line does not rise)."""
+    (extrapolated: True; None where that line does not rise). key: the set-up's subjects
+    (occupant.thorax.SINGLE_BELT or DOUBLE_BELT)."""
     from occupant.thorax import belt_subjects
 
     out = []
-    for name, d, f in belt_subjects():
+    for name, d, f in belt_subjects(key=key):
         if force_n <= f.max():
             k = int(np.argmax(f >= force_n))
             out.append({"subject": name, "deflection_mm": float(d[k]), "extrapolated": False,
@@ -130,8 +133,13 @@ def kent_deflections_at(force_n: float) -> list[dict]:
 
 def figures(result, body, belts: dict, phi: float, law) -> dict:
     """The figures at the row of the largest sternal deflection (module doc); belts: name ->
-    (anchor A, anchor B) of the belts on the chest sphere (vehicle coordinates)."""
+    (anchor A, anchor B) of the belts on the chest sphere (vehicle coordinates); the Kent
+    subjects compared are those of the set-up whose fit gives the share of that many belts
+    (occupant.thorax.belt_arrangement)."""
     from occupant.belts import belt_path
+    from occupant.thorax import belt_arrangement
+
+    setup, _, subjects = belt_arrangement(len(belts))
 
     st = result.tables["sternum"]
     d = st["deflection_m"].to_numpy()
@@ -186,7 +194,8 @@ def figures(result, body, belts: dict, phi: float, law) -> dict:
         "kent_patch_alpha_deg": alpha_kent,
         "kent_patch_share": G_kent / g_sum if g_sum > 0 else 0.0,
         "share_for_30mm": f30 / p_b if p_b > 0 else float("nan"),
-        "kent_table_force_n": q / phi, "kent_deflections": kent_deflections_at(q / phi),
+        "kent_table_force_n": q / phi, "kent_setup": setup,
+        "kent_deflections": kent_deflections_at(q / phi, subjects),
     }
 
 
@@ -275,24 +284,23 @@ def describe(name: str, f: dict) -> str:
     ext = sum(k["extrapolated"] for k in f["kent_deflections"])
     top = [k["largest_force_n"] for k in f["kent_deflections"]]
     lines.append(f"  the same sternal load in the Kent table-top: {f['kent_table_force_n']:.0f} N "
-                 f"on the table (the subjects reached {min(top):.0f}-{max(top):.0f} N); the 7 males "
-                 f"there: {min(kd):.0f}-{max(kd):.0f} mm (mean {np.mean(kd):.0f}; {ext} of 7 "
-                 f"extrapolated past their largest force)")
+                 f"on the table (the subjects reached {min(top):.0f}-{max(top):.0f} N); the {len(top)} "
+                 f"males of the {f['kent_setup']} there: {min(kd):.0f}-{max(kd):.0f} mm (mean "
+                 f"{np.mean(kd):.0f}; {ext} of {len(top)} extrapolated past their largest force)")
     return "\n".join(lines)
 
 
 def main(argv: list[str]) -> None:
-    from occupant.calibration import load_calibration
-    from occupant.thorax import BELT_DATA, fitted_law
+    from occupant.thorax import belt_share_for, fitted_law
 
     as_json = "--json" in argv
     names = [a for a in argv if not a.startswith("--")] or list(CASES)
-    phi = float(load_calibration(BELT_DATA)["fit"]["belt_share"])
     law = fitted_law()
     out = {}
     for name in names:
         res, body, belts = CASES[name]()
-        out[name] = figures(res, body, belts, phi, law)
+        # the share the run used: that of the number of belts on the chest (occupant/simulate.py)
+        out[name] = figures(res, body, belts, belt_share_for(len(belts)), law)
         if not as_json:
             print(describe(name, out[name]), flush=True)
     if as_json:

@@ -277,12 +277,13 @@ def neck_loads(runs: Runs) -> list[list[str]]:
 def chest_cases(runs: Runs) -> dict:
     """{case: figures at the largest deflection} (studies/chest_belt_load_paths.py)."""
     def make():
-        from occupant.calibration import load_calibration
         from occupant.interior import load_interior
-        from occupant.thorax import BELT_DATA, fitted_law
+        from occupant.thorax import belt_share_for, fitted_law
         from studies import chest_belt_load_paths as cb
 
-        phi = float(load_calibration(BELT_DATA)["fit"]["belt_share"])
+        def phi(belts):  # the share the run used (occupant/simulate.py)
+            return belt_share_for(len(belts))
+
         law = fitted_law()
         out = {}
         occ, _ = runs.default(chest="deflecting")
@@ -290,11 +291,11 @@ def chest_cases(runs: Runs) -> dict:
         interior = load_interior(sc.occupant.interior)
         belts = {n: cb.belt_ends(b) for n, b in interior.belts.items()
                  if n in {b.name for b in occ.restraint.belts} and b.sphere == "chest"}
-        out["default run (pickup, torso belt over the shoulder)"] = cb.figures(occ.result, occ.body, belts, phi, law)
+        out["default run (pickup, torso belt over the shoulder)"] = cb.figures(occ.result, occ.body, belts, phi(belts), law)
         res, body, belts = cb.run_sled()
-        out["`make bench` sedan sled, 20 g (0.12 s, adaptive), over the shoulder"] = cb.figures(res, body, belts, phi, law)
+        out["`make bench` sedan sled, 20 g (0.12 s, adaptive), over the shoulder"] = cb.figures(res, body, belts, phi(belts), law)
         res, body, belts = cb.run_nbdl()
-        out["NBDL harness (one-sphere wrap; spans: each of its 2 straps)"] = cb.figures(res, body, belts, phi, law)
+        out["NBDL harness (one-sphere wrap; spans: each of its 2 straps)"] = cb.figures(res, body, belts, phi(belts), law)
         return out
     return runs._once(("chest cases",), make)
 
@@ -322,7 +323,8 @@ def chest_what_ifs(runs: Runs) -> list[list[str]]:
         kd = [k["deflection_mm"] for k in f["kent_deflections"] if k["deflection_mm"] is not None]
         rows.append([case.split(" (")[0].split(",")[0], f"{f['kent_patch_share']:.2f}",
                      f"{f['share_for_30mm']:.2f}", f"{f['kent_table_force_n']:.0f} N",
-                     f"{min(kd):.0f}-{max(kd):.0f} mm (mean {np.mean(kd):.0f})",
+                     f"{min(kd):.0f}-{max(kd):.0f} mm (mean {np.mean(kd):.0f}; "
+                     f"{len(f['kent_deflections'])} males, {f['kent_setup']})",
                      f"{100 * lower / (lower + upper):.0f} %"])
     return rows
 
@@ -871,7 +873,7 @@ TABLES = {t.name: t for t in (
                                "upper span (tension -> compressive part)", "lower span",
                                "shoulder: turn, load", "upper torso pitch"), chest_load_paths),
     Table("chest_what_ifs", ("case", "sternal-patch share (Kent-fitted cone)", "share holding d to 30 mm",
-                             "Kent table force Q / phi", "the 7 Kent males at that force",
+                             "Kent table force Q / phi", "Kent's males of the share's set-up at that force",
                              "lower span's part of the compressive load"), chest_what_ifs),
     Table("hub_fit", ("speed", "largest deflection, model / target", "peak force, model / target",
                       "ISO/TS 18571 (Z, E_P, E_M, E_S)", "Sprague-Geers M / P"), hub_fit),

@@ -115,7 +115,7 @@ def summary_occupant(runs: Runs) -> list[list[str]]:
     dm = dem["moment_at_max_nm"]
     lo, hi = hub.speeds["low_speed"], hub.speeds["high_speed"]
     kent = hub.kent_2004_hub
-    br = belt.rating
+    br, xb = belt.rating, belt.double_belt
     ratios = [s["ratio"] for s in br["subjects"]]
     x, z = un.comparison["head_peak_x_g"], lt.comparison["head_peak_z_g"]
     return [
@@ -159,14 +159,18 @@ def summary_occupant(runs: Runs) -> list[list[str]]:
          f"deflection, model / measured {kent['ratio_mean']:.2f} ({kent['ratio_min']:.2f}-"
          f"{kent['ratio_max']:.2f})"],
         ["thorax belt share (component)",
-         "`thorax-belt-kent2004`: Kent et al. 2004 table-top diagonal belt, 7 male PMHS; the belt "
-         "share phi FITTED to them, the hub law unchanged "
+         "`thorax-belt-kent2004`: Kent et al. 2004 table-top diagonal belt, 7 male PMHS, and double "
+         "diagonal (X) belts, 6 male PMHS; a belt share phi FITTED to each (one belt on the chest, "
+         "two belts), the hub law unchanged "
          "([occupant-model.md](occupant-model.md#the-belt-share-fitted-to-the-kent-et-al-2004-table-top-belt))",
-         f"phi = {br['belt_share']:.3f}; against the male mean curve to "
+         f"one belt: phi = {br['belt_share']:.3f}; against the male mean curve to "
          f"{br['deflection_range_mm']:.1f} mm ISO/TS 18571 {br['iso18571']['overall']:.3f} "
          f"{br['iso18571']['grade']}, force there {br['mean_force_at_range_n']['model']:.0f} / "
          f"{br['mean_force_at_range_n']['target']:.0f} N; at each subject's largest deflection "
-         f"model / measured {np.mean(ratios):.2f} ({min(ratios):.2f}-{max(ratios):.2f})"],
+         f"model / measured {np.mean(ratios):.2f} ({min(ratios):.2f}-{max(ratios):.2f}); two "
+         f"belts: phi = {xb['double_belt_share']:.3f}, ISO/TS 18571 "
+         f"{xb['iso18571_double_share']['overall']:.3f} {xb['iso18571_double_share']['grade']} "
+         f"(at the one-belt phi {xb['iso18571']['overall']:.3f} {xb['iso18571']['grade']})"],
     ]
 
 

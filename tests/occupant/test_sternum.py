@@ -120,7 +120,7 @@ def test_damped_sternum_settles_at_the_static_deflection_of_the_fitted_law(tmp_p
 BELT_TENSION_N = 300.0
 
 
-def _table_top_belt_interior(tmp_path):
+def _table_top_belt_interior(tmp_path, extra_belts: str = ""):
     """The Kent table-top belt on the standing body: one belt round the chest sphere (centre at
     x = 0, z = 0.38 m), both anchors 5 m behind it at y = +-0.3 m, so its spans pull straight
     back (a 180 deg wrap about the torso's x axis), at a constant tension: a flat webbing table
@@ -152,7 +152,7 @@ sphere = "chest"
 webbing = "flat"
 pretension_n = {BELT_TENSION_N}
 retractor = {{ lock_payout_m = 1.0 }}
-"""
+""" + extra_belts
     return _standing_interior(tmp_path, "table_top_belt",
                               "a constant-tension belt pulled straight back on the chest", text)
 
@@ -192,6 +192,51 @@ def test_static_deflection_under_a_known_belt_load_is_the_table_top_component(tm
     assert float(tab["belt_compression_n"].iloc[-1]) == pytest.approx(p_b, rel=1e-6)
     component = float(table_top_belt_force(law, st.belt_share, [d_end * 1e3], 0.0)[0])
     assert component == pytest.approx(p_b, rel=1e-3)
+
+
+SECOND_CHEST_BELT = f"""
+[belts.torso_right]
+anchors_m = [[-5.0, -0.3, 0.36], [-5.0, 0.3, 0.36]]
+sphere = "chest"
+webbing = "flat"
+pretension_n = {BELT_TENSION_N}
+retractor = {{ lock_payout_m = 1.0 }}
+"""
+LAP_BELT = f"""
+[belts.lap]
+anchors_m = [[-5.0, 0.3, 0.0], [-5.0, -0.3, 0.0]]
+sphere = "pelvis"
+webbing = "flat"
+pretension_n = {BELT_TENSION_N}
+retractor = {{ lock_payout_m = 1.0 }}
+"""
+
+
+def test_belt_share_follows_the_belts_on_the_chest(tmp_path):
+    """chest="deflecting": the share the run applies (the sternum table's (load - contact
+    compression) / belt compression) is the single diagonal belt's with one belt on the chest
+    sphere (a lap belt beside it, on the pelvis, does not count) and the double diagonal belts'
+    with two; a given Sternum keeps its own share."""
+    from occupant.belts import Restraint
+    from occupant.calibration import load_calibration
+
+    fit = load_calibration("thorax_belt_kent2004")["fit"]
+    assert fit["double_belt_share"] < 0.8 * fit["belt_share"]  # the two differ: the test can tell
+    body = load_body()
+
+    def share(extra, chest):
+        interior = _table_top_belt_interior(tmp_path, extra)
+        r = simulate(body, interior, Restraint("t", tuple(interior.belts.values())), None,
+                     duration_s=0.005, method="rk4", dt_s=1e-4, gravity=False, chest=chest,
+                     output_rate_hz=1000.0)
+        tab = r.tables["sternum"].iloc[-1]
+        assert tab["belt_compression_n"] > 100.0
+        return (tab["load_n"] - tab["contact_compression_n"]) / tab["belt_compression_n"]
+
+    assert share(LAP_BELT, "deflecting") == pytest.approx(fit["belt_share"], rel=1e-9)
+    assert share(SECOND_CHEST_BELT, "deflecting") == pytest.approx(fit["double_belt_share"], rel=1e-9)
+    given = sternum_for(body, belt_share=0.7)
+    assert share(SECOND_CHEST_BELT, given) == pytest.approx(0.7, rel=1e-9)
 
 
 def test_rigid_chest_keeps_the_sternum_at_zero(tmp_path):

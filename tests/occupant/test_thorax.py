@@ -142,14 +142,18 @@ def test_validate_prints_the_belt_case():
     assert "thorax-belt-kent2004" in out.output and "FITTED" in out.output
 
 
-def test_double_diagonal_belts_take_a_smaller_share_than_the_single_belt():
-    """Not fitted: Kent et al. 2004's double diagonal belts (six males). At the single belt's
-    phi the model's table force is too low for them; the same least-squares fit to them gives a
-    phi below 0.8 of the single belt's (measured 0.389 against 0.563), and the rating at it is
-    better than at the single belt's."""
+def test_double_diagonal_belts_fit_their_own_share_rated_fair_and_poor_at_the_single_one():
+    """Kent et al. 2004's double diagonal belts (six males), the share of two belts on the
+    chest: the data file's double_belt_share is the closed-form fit to them with the law fixed
+    (to 1e-3), below 0.8 of the single belt's; at it the model's force against their mean
+    curve rates fair (ISO/TS 18571 0.58-0.80), at the single belt's share poor (< 0.58)."""
     from occupant.thorax import double_belt_check
 
     x = double_belt_check()
+    doc = load_calibration("thorax_belt_kent2004")
     assert len(x["subjects"]) == 6
-    assert x["own_belt_share"] < 0.8 * x["belt_share"]
-    assert x["iso18571_own_share"]["overall"] > x["iso18571"]["overall"]
+    assert x["own_belt_share"] == pytest.approx(doc["fit"]["double_belt_share"], rel=1e-3)
+    assert x["double_belt_share"] < 0.8 * x["belt_share"]
+    at_own, at_single = x["iso18571_double_share"], x["iso18571"]
+    assert 0.58 <= at_own["overall"] < 0.80 and at_own["grade"] == "fair"
+    assert at_single["overall"] < 0.58 and at_single["grade"] == "poor"
