@@ -486,7 +486,7 @@ def describe_thorax_belt(r: ThoraxBeltResult) -> str:
     iso, sg, hub = g["iso18571"], g["sprague_geers"], g["hub_law_alone"]
     f = g["mean_force_at_range_n"]
     return "\n".join([
-        f"{r.name:26s} belt share phi = {g['belt_share']:.3f} FITTED (hub law unchanged), "
+        f"{r.name:26s} one belt on the chest: phi = {g['belt_share']:.3f} FITTED (hub law unchanged), "
         f"{g['rate_mps']:.1f} m/s",
         f"  mean of 7 males to {g['deflection_range_mm']:.1f} mm: force there {f['model']:.0f} N "
         f"(target {f['target']:.0f}); ISO/TS 18571 {iso['overall']:.3f} {iso['grade']}, "
