@@ -71,7 +71,7 @@ def pulse_path(doc: dict | None = None):
 
 # The neck's two fitted parameters (docs/occupant-model.md, Calibration, Neck) were fitted with
 # the rigid chest, so the case runs with it; with the deflecting chest (occupant/sternum.py) the
-# harness's two shoulder straps compress the sternum more than 100 mm and the head's x peak
+# harness's two shoulder straps compress the sternum about 100 mm and the head's x peak
 # leaves the volunteers' spread (docs/occupant-model.md, Thorax; docs/validation.md, What the
 # deflecting chest changes): the neck is not refitted to it.
 CHEST = "rigid"
