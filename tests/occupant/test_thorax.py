@@ -157,3 +157,19 @@ def test_double_diagonal_belts_fit_their_own_share_rated_fair_and_poor_at_the_si
     at_own, at_single = x["iso18571_double_share"], x["iso18571"]
     assert 0.58 <= at_own["overall"] < 0.80 and at_own["grade"] == "fair"
     assert at_single["overall"] < 0.58 and at_single["grade"] == "poor"
+
+
+def test_shipped_restraints_wear_the_arrangements_the_data_file_names():
+    """thorax_belt_kent2004.toml's arrangements: every interior's lap + torso belt (either
+    shoulder) puts one belt on the chest sphere, the NBDL harness two."""
+    from occupant.interior import load_interior, restraint_for
+    from occupant.nbdl import INTERIOR, harness
+
+    def on_chest(restraint):
+        return sum(b.sphere == "chest" for b in restraint.belts)
+
+    for name in ("sedan_driver", "pickup_driver", "sled_rigid_seat", "validation_cart"):
+        interior = load_interior(name)
+        for shoulder in ("left", "right"):
+            assert on_chest(restraint_for(interior, "lap+torso", shoulder)) == 1, (name, shoulder)
+    assert on_chest(harness(load_interior(INTERIOR))) == 2
