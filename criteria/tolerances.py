@@ -11,9 +11,8 @@ How the figures were established (be careful with the ones marked `verified=Fals
   pyisomme/report/fmvss/fmvss_208.py, which cites S6.2(b), S6.3, S6.4(b), S6.5, S6.6).
 - NCHRP 350 OIV 9 / 12 m/s: also stated by a secondary source (grokipedia "Flail space model").
 - The other MASH, NCHRP 350 and EN 1317 / EN 12767 values are quoted from the documents as the
-  author knows them; the search tool available when this was written returned no page with
-  their tables, so they are marked verified=False until someone checks them against the
-  documents. (EN 12767's structure, HE / LE / NE, 50 / 70 / 100 km/h plus a 35 km/h test,
+  author knows them; no searchable page with their tables was found, so they are marked
+  verified=False until someone checks them against the documents. (EN 12767's structure, HE / LE / NE, 50 / 70 / 100 km/h plus a 35 km/h test,
   ASI and THIV, is confirmed by zippole.com/en12767; its numbers are not.)
   (The issue text states the MASH values 9.1 / 12.2 m/s and 15.0 / 20.49 g and the EN 1317
   class limits, which agree with what is here.)

@@ -25,7 +25,7 @@ from plumbing.kernel_cache import njit
 # No fastmath in the occupant kernels: with reassociation and FMA contraction LLVM rounds a
 # kernel's arithmetic differently depending on which caller it was optimised inside and in
 # which order the kernels were compiled, so a run that compiled its kernels and one that
-# loaded them from numba's cache differed in the last bits (amplified by the adaptive step
+# loaded them from numba's cache would differ in the last bits (amplified by the adaptive step
 # control to ~0.5 % in occupant figures). IEEE order gives the same bits on every path.
 
 

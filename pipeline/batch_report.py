@@ -248,7 +248,7 @@ def write_batch_report(outcome: Any, draw: Callable[[list[Any]], list[str | None
     hardware = [c for c in hardware_columns(table) if table[c].notna().any() and c not in main]
     ok = table[table["status"] == "ok"]
     plotted = _dedupe(table, [c for c in dict.fromkeys(quantities + hardware) if ok[c].nunique() > 1])
-    for old in folder.glob("param_*.png"):  # an earlier report's files: the figures are embedded now
+    for old in folder.glob("param_*.png"):  # PNGs an earlier report left here: the figures are embedded in the HTML
         old.unlink()
     (folder / "best_worst.png").unlink(missing_ok=True)
     order = {v.name: i for i, v in enumerate(design.variants)}  # categories in design order

@@ -1,6 +1,6 @@
 """Ranking a batch's variants with their verdicts first, then the ranking value.
 
-The rule (README "pipeline", batch ranking):
+The rule (docs/batch.md, "Ranking"):
 
 1. variants that ran (status ok) and fail no criterion of the selected standards
    (`criteria.standards` of the scenario), ordered by the ranking value (`rank_by`: a criterion

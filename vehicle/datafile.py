@@ -26,7 +26,7 @@ def read_toml(path: Path) -> dict[str, Any]:
     copy: a batch design resolves every variant's vehicle, and finding one by name reads all
     the vehicle files (33 x 5 parses, 0.15 s, for a 32-variant design)."""
     path = Path(path)
-    stat = path.stat()  # FileNotFoundError for the caller, as before
+    stat = path.stat()  # FileNotFoundError passes to the caller
     return copy.deepcopy(_parsed(str(path), stat.st_mtime_ns, stat.st_size))
 
 

@@ -1,4 +1,4 @@
-"""`VehiclePath` to and from CSV and Parquet (schema `roadside-vehicle-path/1`, README "Vehicle path").
+"""`VehiclePath` to and from CSV and Parquet (schema `roadside-vehicle-path/1`, docs/vehicle-path.md "File schema").
 
 One row per station, SI units, columns in this order:
 

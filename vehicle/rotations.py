@@ -1,6 +1,6 @@
 """Unit-quaternion and rotation-vector algebra, vectorised over leading axes.
 
-Conventions (README "Conventions"): quaternions are scalar first `(w, x, y, z)` and rotate
+Conventions (docs/conventions.md): quaternions are scalar first `(w, x, y, z)` and rotate
 vehicle-frame vectors into the inertial frame, `v_i = q ⊗ v_b ⊗ q*`. Attitude kinematics are
 `q̇ = ½ q ⊗ (0, ω_b)` with ω_b the angular velocity in the vehicle (body) frame.
 

@@ -1,6 +1,6 @@
 """Strapdown integration: `VehicleChannels` (accelerometers + rate gyros) -> `VehiclePath`.
 
-The steps, each a choice documented in README "Vehicle path":
+The steps, each a choice documented in docs/vehicle-path.md, "Strapdown":
 
 1. Checks (`vehicle.channel_checks`): uniform increasing time, finite values, saturated
    (flat-topped) channels, channels held at a lower rate; which rate axes exist decides the mode:

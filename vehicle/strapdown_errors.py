@@ -1,4 +1,4 @@
-"""Error bounds of the strapdown path for sensor bias and white noise (derivations in README).
+"""Error bounds of the strapdown path for sensor bias and white noise (derivations in docs/vehicle-path.md, "Error bounds").
 
 Notation: T = time since the error source starts acting (bias onset, or the first sample for
 noise), dt the sample interval, N the number of pre-trigger samples averaged for the offsets.

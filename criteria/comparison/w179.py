@@ -5,7 +5,7 @@ Thresholds (fractions): |M| <= 0.40 and |P| <= 0.40 (Sprague-Geers, 40 in RSVVP'
 peak (ANOVA). Source: Ray, Mongiardini, Plaxico, Anghileri 2010,
 NCHRP Web-Only 179, chapter 5 and its validation report forms, as RSVVP applies them (RSVVP
 reports M and P in percent); these are the figures quoted in the Web-Only 179 literature and
-in this project's issue 12; the report's text itself was not available to check them against.
+in this project's issue 12; the report's text itself is not among the sources available to check them against.
 A channel passes when all four hold. Web-Only 179's weighted multi-channel option is not
 implemented: each channel is judged alone.
 """

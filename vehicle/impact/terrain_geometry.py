@@ -197,7 +197,7 @@ class TerrainMesh:
     crossed. The end patches, where the end slopes cut the profile along lines no row follows,
     keep the uniform grid (dx, dy, plus the profile's breakpoints as extra rows); between them z
     depends on y alone and is exact with rows only at the breakpoints (and at dy inside vertical
-    curves), subdivided so that no cell side exceeds `max_cell_m` (Bullet's GJK gave false
+    curves), subdivided so that no cell side exceeds `max_cell_m` (Bullet's GJK gives false
     contacts on 63 m triangles). The patches share their boundary lines' coarse nodes; the end
     patch's finer nodes lie on the middle patch's edges (T-junctions: no gap, z being linear
     there)."""
@@ -230,8 +230,8 @@ def skirt(geom: TerrainGeometry, mesh: TerrainMesh, width_m: float, depth_m: flo
     """(vertices, triangles) of a strip `width_m` wide around the mesh's footprint that falls
     `depth_m` from the boundary outward, wound upward, the corners left open. For a field standing
     on the ground plane (a berm): its boundary edge then lies below the plane instead of on it
-    (a body part pressed into both there got no push from the coincident edge and was driven out
-    by the plane's position correction, putting energy in: README "Terrain")."""
+    (a body part pressed into both there gets no push from the coincident edge and is driven out
+    by the plane's position correction, putting energy in: docs/impact-models.md "Terrain")."""
     first, last = mesh.patches[0], mesh.patches[-1]
     xs = np.unique(np.concatenate([g.x_m for g in mesh.patches]))
     x0, x1, y0, y1 = first.x_m[0], last.x_m[-1], first.y_m[0], first.y_m[-1]

@@ -6,8 +6,8 @@ Rollover is judged on the vehicle's tilt (angle between its z axis and the verti
 the Euler angles' ambiguity past 90 deg): tilt > 90 deg at any time means it went onto its side
 or roof. The vertical acceleration is the CG accelerometer's z (vehicle frame, gravity included:
 1 g at rest) after SAE J211 CFC 60, as vehicle accelerations are judged in crash tests; the
-terrain mesh adds up to 0.007 g of raw contact noise on flat ground (the plane 0.001 g; the
-height field used before 0.03-0.06 g), 0.002 g after CFC 60 (tests/vehicle/test_impact_terrain.py).
+terrain mesh adds up to 0.007 g of raw contact noise on flat ground (the plane 0.001 g; a
+uniform height field 0.03-0.06 g), 0.002 g after CFC 60 (tests/vehicle/test_impact_terrain.py).
 """
 
 from __future__ import annotations
@@ -20,9 +20,9 @@ from vehicle.impact.simulate import ImpactResult
 
 ROLLOVER_TILT_DEG = 90.0
 # Figures dominated by what follows a rollover: a rigid body landing on rigid soil, which no crash
-# test measures. On the height field used before they did not converge (MASH 3-11, dt 5e-4 ->
-# 2.5e-4 s: berm ORA x 37 -> 22 g, ditch ORA x 8.6 -> 110 g), nor on the terrain mesh with the
-# berm lifted off the plane (dc88bcf; berm ORA x 113 -> 47 g, ASI 3.69 -> 2.0), so they are withheld.
+# test measures. They do not converge as the step is halved (MASH 3-11, dt 5e-4 -> 2.5e-4 s), on
+# a uniform height field (berm ORA x 37 -> 22 g, ditch ORA x 8.6 -> 110 g) nor on the terrain mesh
+# with the berm lifted off the plane (berm ORA x 113 -> 47 g, ASI 3.69 -> 2.0), so they are withheld.
 ROLLOVER_WITHHELD = ("ora_x_g", "ora_y_g", "phd_g", "asi")
 
 

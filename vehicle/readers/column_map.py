@@ -59,7 +59,7 @@ def _check_target(target: str, where: str) -> str:
         return target
     raise InputError(
         f"{where}: {target!r} is not a canonical channel name "
-        "(e.g. time_s, ax_g, yaw_rate_dps, head_ax_g; see README 'Input formats')"
+        "(e.g. time_s, ax_g, yaw_rate_dps, head_ax_g; see docs/formats.md)"
     )
 
 

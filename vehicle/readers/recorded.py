@@ -64,7 +64,7 @@ def to_vehicle_channels(rec: RecordedSignals) -> VehicleChannels:
     time_s = uniform_time(rec.time_s, rec.source, rec.labels.get(canonical.TIME, canonical.TIME))
     n = time_s.size
     if not rec.values:
-        raise InputError(f"{rec.source}: no recognised channels (see README 'Input formats')")
+        raise InputError(f"{rec.source}: no recognised channels (see docs/formats.md)")
     for name, values in rec.values.items():
         if values.shape != (n,):
             raise InputError(

@@ -354,10 +354,10 @@ class Guardrail(Hardware):
         z_c = s.rail_centre_height_m
         # Each segment: a box from its hinge to the next, and a vertical cylinder of the rail's depth
         # at its hinge. At a kink the boxes' corners lie on the cylinder, so the traffic face stays
-        # smooth in plan (a chain of capsules). Square, overlapping box ends (as before) left a
-        # corner standing proud at every kink that turned back towards traffic: the pickup's bumper
-        # struck that end face head-on (0.4-0.5 MN along X at 0.28 s, MASH 3-11 with 0.89 m
-        # deflection) and the car snagged (ORA_x 26 g, exit 26 km/h).
+        # smooth in plan (a chain of capsules). Square, overlapping box ends would leave a
+        # corner standing proud at every kink that turns back towards traffic: the pickup's bumper
+        # strikes that end face head-on (0.4-0.5 MN along X at 0.28 s, MASH 3-11 with 0.89 m
+        # deflection) and the car snags (ORA_x 26 g, exit 26 km/h).
         h = s.rail_section_height_m
         seg_shape = pb.createCollisionShapeArray(
             [pb.GEOM_BOX, pb.GEOM_CYLINDER], halfExtents=[(0.5 * L, 0.5 * s.rail_depth_m, 0.5 * h), (0.0, 0.0, 0.0)],

@@ -7,29 +7,30 @@ vehicle/impact/terrain_geometry.py; the same function gives the mesh's vertices
 (`terrain_mesh`: fine over the end slopes, cells up to MESH_MAX_CELL_M between them), so tests
 can ray-cast the built mesh against it.
 
-How the wheels meet it (measured: tests/vehicle/test_impact_terrain.py, README "Terrain"). Bullet's
-speculative contacts catch a rolling wheel on every internal edge just ahead of it: on the
-uniform 0.5 m x 0.1 m height field used before, a coasting 1100C at 100 km/h decelerated
-0.26 m/s^2 instead of its rolling resistance's 0.142 (GEOM_CONCAVE_INTERNAL_EDGE turns those
-contacts' normals to the face normal but leaves the push ahead of the axle). So (1) the mesh
-has few internal edges (coarse cells where z depends on y alone) but none longer than 8 m
-(63 m triangles gave Bullet's GJK occasional false contacts 0.24 m ahead of a wheel: 400 kN
+How the wheels meet it (measured: tests/vehicle/test_impact_terrain.py, docs/impact-models.md
+"Terrain: earth berm, side slope, ditch"). Bullet's speculative contacts catch a rolling wheel on
+every internal edge just ahead of it: on a uniform 0.5 m x 0.1 m height field a coasting 1100C at
+100 km/h decelerates 0.26 m/s^2 instead of its rolling resistance's 0.142
+(GEOM_CONCAVE_INTERNAL_EDGE turns those contacts' normals to the face normal but leaves the push
+ahead of the axle). So (1) the mesh has few internal edges (coarse cells where z depends on y alone) but none longer than 8 m
+(63 m triangles give Bullet's GJK occasional false contacts 0.24 m ahead of a wheel: 400 kN
 spikes); (2) the wheels' contacts are solved only on touch (contactProcessingThreshold 0 on the
 wheel links, via World.set_processing_threshold; the body keeps speculative contacts, so nose
-strikes and rollover landings are solved as before), and the simulation loop drops the
+strikes and rollover landings are solved ahead of touch), and the simulation loop drops the
 unsolved points whose stale forces pybullet keeps reporting (World.solved); (3) the mesh has
-GEOM_CONCAVE_INTERNAL_EDGE (without it the MASH 3-11 ditch run did not converge: maximum roll
+GEOM_CONCAVE_INTERNAL_EDGE (without it the MASH 3-11 ditch run does not converge: maximum roll
 21 / 42 / 110 deg at dt 5e-4 / 2.5e-4 / 1.25e-4, against 14.0 deg at all three with it). pybullet
 wraps a mesh in a compound and pads its triangles by its 1 mm default collision margin; the
 mesh's margin is set to 0 (MESH_MARGIN_M), so contacts meet z itself (with the pad the wheels
-started 1 mm inside the surface, +0.06 g at t = 0, and a square crossing of the V-ditch booked
-7.5 % more loss than the car lost at dt 5e-4, 2.2 % with margin 0).
+start 1 mm inside the surface, +0.06 g at t = 0, and a square crossing of the V-ditch books
+7.5 % more loss than the car loses at dt 5e-4, 2.2 % with margin 0).
 
 A field that stands on the ground plane (a berm: the plane carries the road) is lifted
 FIELD_LIFT_M = 2 mm off it and skirted all round by a 1:20 ramp that goes below the plane: where
-the field's flat parts lay on the plane, a nose pressed into both got nothing from the field's
-contact and was driven out by the plane's position correction, putting energy in (2270P at
-50 km/h 25 deg onto berm.toml: ledger -15 % at dt 5e-4, +0.1 % lifted). The wheels meet the lift
+the field's flat parts lie on the plane, a nose pressed into both gets nothing from the field's
+contact and is driven out by the plane's position correction, putting energy in (2270P at
+50 km/h 25 deg onto berm.toml: ledger -15 % at dt 5e-4 on the plane, +0.1 % lifted). The wheels
+meet the lift
 as a 2 mm ramp 40 mm long where they leave the road.
 
 The world's flat ground plane is at Z = 0. A berm stands on it; a side slope or ditch goes
