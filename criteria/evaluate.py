@@ -41,7 +41,8 @@ _filtered = filtered
 
 
 # The value keys each function below returns (besides windows / notes / not_applicable):
-# tests/criteria/test_criteria_names.py checks them against what the functions return.
+# tests/pipeline/test_bad_input_cli.py::test_the_criteria_names_are_what_the_criteria_code_returns
+# checks them against what the functions return.
 VEHICLE_BASED_KEYS = (
     "oiv_x_mps", "oiv_y_mps", "flail_time_s", "flail_coasted_s", "ora_x_g", "ora_y_g", "flail_axis", "thiv_kmh",
     "thiv_time_s", "phd_g", "asi", "asi_time_s", "asi_method", "asi_butterworth13",
