@@ -33,6 +33,7 @@ import functools
 import hashlib
 import os
 import shutil
+import time
 from pathlib import Path
 
 from numba import njit  # noqa: F401  (re-exported: the engine's kernels are declared with it)
@@ -58,7 +59,7 @@ def module_level(body: list[ast.stmt]):
     globals compiled code can see."""
     for node in body:
         if isinstance(node, ast.If):
-            if not (isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING"):
+            if not _is_type_checking(node.test):
                 yield from module_level(node.body + node.orelse)
         elif isinstance(node, ast.Try):
             yield from module_level(node.body + node.orelse + node.finalbody
@@ -67,39 +68,108 @@ def module_level(body: list[ast.stmt]):
             yield node
 
 
+def _is_type_checking(test: ast.expr) -> bool:
+    """`TYPE_CHECKING` or `typing.TYPE_CHECKING`: a block the interpreter never runs."""
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+
+
+def import_statements(node: ast.AST):
+    """Every import statement of the tree, at any depth (functions, classes, `with` blocks
+    included: a function run at import time can set a global, and an import anywhere can
+    register numba overloads), except those of `if TYPE_CHECKING:` blocks."""
+    for child in ast.iter_child_nodes(node):
+        if isinstance(child, (ast.Import, ast.ImportFrom)):
+            yield child
+        elif isinstance(child, ast.If) and _is_type_checking(child.test):
+            for stmt in child.orelse:
+                yield from import_statements(ast.Module(body=[stmt], type_ignores=[]))
+        else:
+            yield from import_statements(child)
+
+
+# A file whose inode changed (ctime) less than this long ago may change again within the same
+# tick of the file system's clock, keeping its mtime and size: its parse, imports and key are
+# then computed afresh rather than taken from this process's memo.
+_RACY_NS = 2 * 10**9
+
+
+def _stamp(path: Path) -> tuple[tuple[int, int, int, int], bool]:
+    """(mtime ns, ctime ns, size, inode) of the file, and whether it changed too recently for
+    that stamp to vouch for its content."""
+    st = path.stat()
+    stamp = (st.st_mtime_ns, st.st_ctime_ns, st.st_size, st.st_ino)
+    return stamp, time.time_ns() - st.st_ctime_ns < _RACY_NS
+
+
+def _memo(cached, *args, racy: bool):
+    """`cached(*args)` through its functools.cache unless a file it reads is racy."""
+    return cached.__wrapped__(*args) if racy else cached(*args)
+
+
 def parse(path: Path) -> ast.Module:
-    return _parse(path, path.stat().st_mtime_ns)
+    stamp, racy = _stamp(path)
+    return _memo(_parse, path, stamp, racy=racy)
 
 
 @functools.cache
-def _parse(path: Path, _mtime_ns: int) -> ast.Module:
-    return ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+def _parse(path: Path, _stamp: tuple) -> ast.Module:
+    # bytes: the parser honours a coding declaration, as the interpreter does
+    return ast.parse(path.read_bytes(), filename=str(path))
 
 
 def _module_file(root: Path, dotted: str) -> Path | None:
     base = root.joinpath(*dotted.split("."))
     for candidate in (base.with_suffix(".py"), base / "__init__.py"):
         if candidate.is_file():
-            return candidate.resolve()
+            return candidate  # not resolved: a symlink inside root keeps its name under root
     return None
 
 
+def _with_packages(root: Path, dotted: str) -> list[Path]:
+    """The file of module `dotted` and the `__init__.py` of each package above it (importing
+    a.b.c runs a, a.b and a.b.c; `import a.b` binds the name a)."""
+    parts = dotted.split(".")
+    found = (_module_file(root, ".".join(parts[:i])) for i in range(1, len(parts) + 1))
+    return [f for f in found if f is not None]
+
+
+def _package(root: Path, path: Path) -> list[str]:
+    """The package of a file under root, as its dotted parts (a/b/c.py and a/b/__init__.py:
+    ["a", "b"])."""
+    return list(path.relative_to(root).parent.parts)
+
+
 def _imported_files(root: Path, path: Path) -> frozenset[Path]:
-    """Files under root that `path` imports at module level (absolute imports)."""
-    return _imports(root, path, path.stat().st_mtime_ns)
+    """Files under root that `path` imports anywhere in its text (`import_statements`),
+    absolute and relative imports, with the packages above each."""
+    stamp, racy = _stamp(path)
+    return _memo(_imports, root, path, stamp, racy=racy)
 
 
 @functools.cache
-def _imports(root: Path, path: Path, _mtime_ns: int) -> frozenset[Path]:
+def _imports(root: Path, path: Path, _stamp: tuple) -> frozenset[Path]:
     out = set()
-    for node in module_level(parse(path).body):
-        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
-        elif isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
+    for node in import_statements(parse(path)):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                if not path.is_relative_to(root):
+                    continue  # a file outside root: no package here to resolve it against
+                package = _package(root, path)
+                if node.level - 1 > len(package):
+                    continue  # beyond the top package: the import fails at run time
+                base = package[:len(package) - (node.level - 1)]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module or ""
+            if not module:
+                names = [a.name for a in node.names]
+            else:
+                names = [module] + [f"{module}.{a.name}" for a in node.names]
         else:
-            continue
-        out.update(f for f in (_module_file(root, n) for n in names) if f is not None)
+            names = [a.name for a in node.names]
+        for name in names:
+            out.update(_with_packages(root, name))
     return frozenset(out)
 
 
@@ -107,17 +177,23 @@ SELF = Path("plumbing", "kernel_cache.py")  # this file: it compiles nothing int
 
 
 def dependencies(path: Path, root: Path = ROOT) -> list[Path]:
-    """Every file under root (the repository) that `path` imports at module level, directly or
-    through other imports (not itself, nor this module, which every kernel module imports for
-    its `njit` and which puts nothing into the machine code)."""
+    """Every file under root (the repository) that `path` imports (`import_statements`),
+    directly or through other imports, and the `__init__.py` of the packages above `path` and
+    above each of those (not `path` itself, nor this module, which every kernel module imports
+    for its `njit` and which puts nothing into the machine code)."""
     path, root = path.resolve(), root.resolve()
-    seen, todo = {root / SELF}, [path]
+    seen = {root / SELF}
+    todo = [path]
+    if path.is_relative_to(root):
+        above = _with_packages(root, module_name(path, root))
+        todo += [p for p in above if p != path]
+        seen.update(todo[1:])
     while todo:
         for dep in _imported_files(root, todo.pop()):
             if dep not in seen and dep != path:
                 seen.add(dep)
                 todo.append(dep)
-    return sorted(seen - {root / SELF})
+    return sorted(seen - {root / SELF, path})
 
 
 def source_key(path: Path, root: Path = ROOT) -> str:
@@ -125,14 +201,17 @@ def source_key(path: Path, root: Path = ROOT) -> str:
     each file's path relative to root and its bytes, in path order."""
     path, root = path.resolve(), root.resolve()
     files = [path, *dependencies(path, root)]
-    return _key(tuple((f, f.stat().st_mtime_ns, f.stat().st_size) for f in files), root)
+    stamps = [_stamp(f) for f in files]
+    stamped = tuple((f, stamp) for f, (stamp, _) in zip(files, stamps, strict=True))
+    return _memo(_key, stamped, root, racy=any(racy for _, racy in stamps))
 
 
 @functools.cache
-def _key(stamped: tuple[tuple[Path, int, int], ...], root: Path) -> str:
+def _key(stamped: tuple[tuple[Path, tuple], ...], root: Path) -> str:
     h = hashlib.sha256()
-    for f, _mtime_ns, _size in stamped:
-        h.update(f.relative_to(root).as_posix().encode())
+    for f, _ in stamped:
+        name = f.relative_to(root) if f.is_relative_to(root) else f
+        h.update(name.as_posix().encode())
         h.update(b"\0")
         h.update(f.read_bytes())
         h.update(b"\0")
@@ -191,10 +270,12 @@ class ContentLocator(caching._CacheLocator):
         path = Path(py_file)
         if not path.is_file() or not path.resolve().is_relative_to(ROOT):
             return None
-        self = cls(py_func, py_file)
         try:
+            self = cls(py_func, py_file)
             self.ensure_cache_path()
-        except OSError:  # not writable: numba's next locator decides
+        except (OSError, RuntimeError, SyntaxError, ValueError):
+            # no cache folder to write (not writable, no home directory) or a dependency that
+            # cannot be read or parsed: numba's next locator decides
             return None
         return self
 

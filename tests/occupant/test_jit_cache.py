@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from occupant import jit_cache
-from plumbing.kernel_cache import dependencies
+from plumbing.kernel_cache import ROOT, dependencies
 
 OCCUPANT = Path(jit_cache.__file__).resolve().parent
 
@@ -26,5 +26,7 @@ def test_every_kernel_module_is_found_and_its_imports_followed():
     # kernel_data imports contact / belts for annotations only: not a dependency of spatial;
     # kernel_options holds the numba flags of its callee-only kernels (plumbing/kernel_cache.py,
     # where its njit comes from, compiles nothing into it)
-    assert {p.name for p in dependencies(kernels["spatial"])} == {
-        "kernel_data.py", "kernel_options.py"}
+    # (and the packages' __init__.py above each file)
+    assert {p.relative_to(ROOT).as_posix() for p in dependencies(kernels["spatial"])} == {
+        "occupant/__init__.py", "occupant/kernel_data.py", "occupant/kernel_options.py",
+        "plumbing/__init__.py"}

@@ -36,12 +36,17 @@ def checkout(where: Path) -> Path:
     return where
 
 
+def deps(where: Path, name: str) -> set[str]:
+    """The dependencies of checkout file `name`, relative to the checkout."""
+    return {p.relative_to(where).as_posix() for p in kernel_cache.dependencies(where / name, where)}
+
+
 def test_the_key_follows_the_content_of_the_file_and_its_imports_not_its_place(tmp_path):
     a, b = checkout(tmp_path / "a"), checkout(tmp_path / "b")
     key = kernel_cache.source_key(a / "pkg" / "caller.py", a)
     assert key == kernel_cache.source_key(b / "pkg" / "caller.py", b)  # another checkout
-    assert {p.name for p in kernel_cache.dependencies(a / "pkg" / "caller.py", a)} == {
-        "consts.py", "leaf.py"}
+    assert deps(a, "pkg/caller.py") == {"pkg/__init__.py", "pkg/consts.py", "pkg/leaf.py",
+                                         "plumbing/__init__.py"}
     (b / "pkg" / "other.py").write_text("X = 2\n")  # not imported by caller.py
     assert kernel_cache.source_key(b / "pkg" / "caller.py", b) == key
     with open(b / "plumbing" / "kernel_cache.py", "a") as fh:  # where njit comes from
@@ -115,3 +120,121 @@ def test_the_engine_s_kernels_are_declared_with_the_content_keyed_njit():
     from occupant.integrate import integrate_dopri
 
     assert isinstance(integrate_dopri._cache._impl.locator, kernel_cache.ContentLocator)
+
+
+def write(where: Path, files: dict[str, str]) -> None:
+    for name, text in files.items():
+        (where / name).parent.mkdir(parents=True, exist_ok=True)
+        (where / name).write_text(text, encoding="utf-8")
+
+
+def test_imports_inside_functions_and_with_blocks_are_dependencies(tmp_path):
+    """A global set at import time by a function that imports its value, or by an import in a
+    `with` block, is frozen into the kernel as surely as a module-level import's."""
+    a = checkout(tmp_path / "a")
+    write(a, {"pkg/table.py": "K = 1.0\n", "pkg/guarded.py": "G = 1.0\n",
+              "pkg/hints.py": "H = 1\n", "pkg/lazy.py": (
+                  "import contextlib\nfrom typing import TYPE_CHECKING\n"
+                  "from plumbing.kernel_cache import njit\n\n"
+                  "if TYPE_CHECKING:\n    import pkg.hints\n\n\n"
+                  "def _k():\n    from pkg.table import K\n    return K\n\n\n"
+                  "K = _k()\nwith contextlib.suppress(ImportError):\n"
+                  "    from pkg.guarded import G\n\n\n"
+                  "@njit(cache=True)\ndef h(x):\n    return x * K * G\n")})
+    assert {"pkg/table.py", "pkg/guarded.py"} <= deps(a, "pkg/lazy.py")
+    assert "pkg/hints.py" not in deps(a, "pkg/lazy.py")  # never run
+    key = kernel_cache.source_key(a / "pkg" / "lazy.py", a)
+    (a / "pkg" / "table.py").write_text("K = 2.0\n")
+    assert kernel_cache.source_key(a / "pkg" / "lazy.py", a) != key
+
+
+def test_relative_imports_packages_above_and_re_exports_are_dependencies(tmp_path):
+    """`from .x import y`, `from .. import z`, the `__init__.py` of every package an import
+    runs (`import pkg.sub.impl` binds `pkg`: a kernel can read pkg.X) and a package's
+    re-export of a submodule's function."""
+    a = checkout(tmp_path / "a")
+    write(a, {"pkg/sub/__init__.py": "from .impl import f2\n",
+              "pkg/sub/impl.py": "from .. import consts\n\n\ndef f2(x):\n    return x\n",
+              "pkg/rel.py": "from . import leaf\nfrom .consts import K\n",
+              "pkg/reexport.py": "from pkg.sub import f2\n",
+              "pkg/dotted.py": "import pkg.sub.impl as m\n"})
+    assert {"pkg/consts.py", "pkg/leaf.py", "pkg/__init__.py"} <= deps(a, "pkg/rel.py")
+    assert {"pkg/sub/__init__.py", "pkg/sub/impl.py", "pkg/consts.py"} <= deps(a, "pkg/reexport.py")
+    assert {"pkg/__init__.py", "pkg/sub/__init__.py", "pkg/sub/impl.py"} <= deps(a, "pkg/dotted.py")
+    assert "pkg/__init__.py" in deps(a, "pkg/leaf.py")  # the package above the kernel's own file
+    key = kernel_cache.source_key(a / "pkg" / "dotted.py", a)
+    (a / "pkg" / "__init__.py").write_text("X = 2.0\n")
+    assert kernel_cache.source_key(a / "pkg" / "dotted.py", a) != key
+
+
+def test_a_rewrite_within_one_tick_of_the_clock_changes_the_key(tmp_path):
+    """A same-size rewrite that keeps the file's mtime (two writes in one tick of the file
+    system's clock, simulated by restoring the mtime) is still read afresh."""
+    a = checkout(tmp_path / "a")
+    consts = a / "pkg" / "consts.py"
+    key = kernel_cache.source_key(a / "pkg" / "caller.py", a)
+    before = consts.stat()
+    consts.write_text("K = 2.0\n")  # same size
+    os.utime(consts, ns=(before.st_atime_ns, before.st_mtime_ns))
+    assert (consts.stat().st_mtime_ns, consts.stat().st_size) == (before.st_mtime_ns, before.st_size)
+    assert kernel_cache.source_key(a / "pkg" / "caller.py", a) != key
+    assert kernel_cache.parse(consts).body[0].value.value == 2.0
+
+
+def test_symlinks_spaces_and_other_encodings_key_as_their_content(tmp_path):
+    """The checkout reached through a symlink, under a folder with a space in its name; a
+    dependency in Latin-1 with its coding declaration; a dependency that is a symlink to a
+    file outside the checkout (keyed by its content, under its name in the checkout)."""
+    a = checkout(tmp_path / "real dir" / "a")
+    link = tmp_path / "link to a"
+    link.symlink_to(a)
+    key = kernel_cache.source_key(a / "pkg" / "caller.py", a)
+    assert kernel_cache.source_key(link / "pkg" / "caller.py", link) == key
+    assert kernel_cache.module_name(link / "pkg" / "caller.py", link) == "pkg.caller"
+    (a / "pkg" / "consts.py").write_bytes(b"# -*- coding: latin-1 -*-\n# \xe9\nK = 1.0\n")
+    assert kernel_cache.source_key(a / "pkg" / "caller.py", a) != key
+    outside = tmp_path / "outside.py"
+    outside.write_text("K = 3.0\n")
+    (a / "pkg" / "consts.py").unlink()
+    (a / "pkg" / "consts.py").symlink_to(outside)
+    linked = kernel_cache.source_key(a / "pkg" / "caller.py", a)
+    assert "pkg/consts.py" in deps(a, "pkg/caller.py")
+    outside.write_text("K = 4.0\n")
+    assert kernel_cache.source_key(a / "pkg" / "caller.py", a) != linked
+
+
+def _locator(monkeypatch, **env):
+    for variable in ("ROADSIDE_KERNEL_CACHE", "NUMBA_CACHE_DIR", "XDG_CACHE_HOME"):
+        monkeypatch.delenv(variable, raising=False)
+    for variable, value in env.items():
+        monkeypatch.setenv(variable, value)
+    kernel = ROOT / "criteria" / "biquad.py"  # any engine kernel module: only its key is read
+    return kernel_cache.ContentLocator.from_function(test_the_root_follows_the_environment,
+                                                     str(kernel))
+
+
+def test_the_root_follows_the_environment(tmp_path, monkeypatch):
+    """$ROADSIDE_KERNEL_CACHE, then $NUMBA_CACHE_DIR, then $XDG_CACHE_HOME: the key folders
+    are made there."""
+    for env, root in (({"ROADSIDE_KERNEL_CACHE": str(tmp_path / "r k"),
+                        "NUMBA_CACHE_DIR": str(tmp_path / "n")}, tmp_path / "r k"),
+                      ({"NUMBA_CACHE_DIR": str(tmp_path / "n")}, tmp_path / "n"),
+                      ({"XDG_CACHE_HOME": str(tmp_path / "x")}, tmp_path / "x" / "roadside-kernels")):
+        locator = _locator(monkeypatch, **env)
+        assert Path(locator.get_cache_path()).parent == root / "criteria.biquad"
+        assert Path(locator.get_cache_path()).is_dir()
+
+
+def test_a_cache_root_that_cannot_be_made_leaves_the_kernel_to_numba_s_locators(tmp_path,
+                                                                             monkeypatch):
+    """A root under a file (as a read-only or missing home gives: the folder cannot be made;
+    the tests run as root, for whom permission bits do not stop a write) and a home directory
+    that cannot be determined: the locator declines, numba's next locator caches the kernel."""
+    (tmp_path / "a file").write_text("")
+    assert _locator(monkeypatch, ROADSIDE_KERNEL_CACHE=str(tmp_path / "a file" / "cache")) is None
+
+    def no_home():
+        raise RuntimeError("Could not determine home directory.")
+
+    monkeypatch.setattr(Path, "home", staticmethod(no_home))
+    assert _locator(monkeypatch) is None
