@@ -4,6 +4,7 @@ recompiles its callers (and only them)."""
 
 from __future__ import annotations
 
+import ast
 import json
 import os
 import shutil
@@ -75,11 +76,15 @@ RUN = ("import json\nfrom pkg.caller import g\nfrom pkg.leaf import f\n"
        " 'g_dir': g._cache._cache_path}))\n")
 
 
-def run(where: Path, cache: Path) -> dict:
+def _env(where: Path, cache: Path) -> dict:
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "PYTHONPATH")}
     env.update(ROADSIDE_KERNEL_CACHE=str(cache), PYTHONPATH=str(where))
-    out = subprocess.run([sys.executable, "-c", RUN], cwd=where, env=env, capture_output=True,
-                         text=True, timeout=120)
+    return env
+
+
+def run(where: Path, cache: Path) -> dict:
+    out = subprocess.run([sys.executable, "-c", RUN], cwd=where, env=_env(where, cache),
+                         capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr[-2000:]
     return json.loads(out.stdout.splitlines()[-1])
 
@@ -238,3 +243,90 @@ def test_a_cache_root_that_cannot_be_made_leaves_the_kernel_to_numba_s_locators(
 
     monkeypatch.setattr(Path, "home", staticmethod(no_home))
     assert _locator(monkeypatch) is None
+
+
+# What a module can read at import time that is no Python import: a file (a TOML or JSON
+# table turned into a constant) or the environment. Numba freezes such a global into the
+# machine code, and the key (the sources' bytes) does not see it change.
+IMPORT_TIME_READS = {"open", "read_text", "read_bytes", "load", "loads", "loadtxt",
+                     "genfromtxt", "fromfile", "getenv", "environ", "urlopen", "glob", "iterdir"}
+
+
+def _outside_functions(node: ast.AST):
+    """The node and its descendants, but for the bodies of functions and lambdas."""
+    yield node
+    for child in ast.iter_child_nodes(node):
+        if not isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            yield from _outside_functions(child)
+
+
+def import_time_reads(path: Path, root: Path) -> list[str]:
+    """"file:line name" of each read (IMPORT_TIME_READS) in the statements a module runs at
+    import: its module-level code and class bodies, and the bodies of its own functions that
+    code calls."""
+    tree = kernel_cache.parse(path)
+    local = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))}
+    todo = [s for s in kernel_cache.module_level(tree.body)
+            if not isinstance(s, (ast.FunctionDef, ast.AsyncFunctionDef))]
+    found, followed = [], set()
+    while todo:
+        node = todo.pop()
+        for sub in _outside_functions(node) if node not in local.values() else ast.walk(node):
+            name = sub.attr if isinstance(sub, ast.Attribute) else getattr(sub, "id", None)
+            if name in IMPORT_TIME_READS:
+                found.append(f"{path.relative_to(root).as_posix()}:{sub.lineno} {name}")
+            if isinstance(sub, ast.Name) and sub.id in local and sub.id not in followed:
+                followed.add(sub.id)
+                todo.append(local[sub.id])
+    return found
+
+
+def kernel_files(root: Path) -> list[Path]:
+    """The kernel modules under root (those declaring kernels with this njit) and every file
+    their keys cover."""
+    modules = [p for package in ("criteria", "vehicle", "occupant", "pipeline", "plumbing", "pkg")
+               if (root / package).is_dir() for p in sorted((root / package).rglob("*.py"))
+               if "from plumbing.kernel_cache import njit" in p.read_text(encoding="utf-8")]
+    return sorted({f for m in modules for f in [m, *kernel_cache.dependencies(m, root)]})
+
+
+def test_no_kernel_reads_a_file_or_the_environment_at_import(tmp_path):
+    """The key does not cover a constant read at import from a data file or the environment:
+    no engine kernel module, nor any file its key covers, reads one (a planted one is found)."""
+    a = checkout(tmp_path / "a")
+    write(a, {"pkg/consts.py": "import json\nfrom pathlib import Path\n\n\ndef _table():\n"
+                               "    return json.loads(Path('k.json').read_text())\n\n\n"
+                               "K = _table()['k']\n"})
+    assert sorted(r.split(" ")[1] for r in import_time_reads(a / "pkg" / "consts.py", a)) == [
+        "loads", "read_text"]
+    assert a / "pkg" / "consts.py" in kernel_files(a)
+    assert [r for f in kernel_files(ROOT) for r in import_time_reads(f, ROOT)] == []
+
+
+@pytest.mark.slow
+def test_concurrent_compiles_and_vanished_cache_files_recompile_instead_of_failing(tmp_path):
+    """Fresh interpreters on a checkout under a folder with a space, reached through a symlink:
+    two compiling the same kernels into one cold cache at once both finish and leave loadable
+    code; an index naming data files that are gone (a prune or a hand between reading the
+    index and the data) makes the next run compile again, with the right result."""
+    real = checkout(tmp_path / "with space" / "a")
+    link = tmp_path / "link"
+    link.symlink_to(real)
+    cache = tmp_path / "cache dir"
+    both = [subprocess.Popen([sys.executable, "-c", RUN], cwd=link, env=_env(link, cache),
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            for _ in range(2)]
+    for proc in both:
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0, err[-2000:]
+        assert json.loads(out.splitlines()[-1])["value"] == 3.0
+    warm = run(link, cache)
+    assert (warm["value"], warm["f_hits"], warm["g_hits"]) == (3.0, 1, 1)
+    assert Path(warm["g_dir"]).parent == cache / "pkg.caller"
+    data = sorted(cache.rglob("*.nbc"))
+    assert len(data) == 2 and len(sorted(cache.rglob("*.nbi"))) == 2  # f's and g's
+    for p in data:
+        p.unlink()  # the indexes still name them
+    again = run(link, cache)
+    assert (again["value"], again["f_hits"], again["g_hits"]) == (3.0, 0, 0)
+    assert len(sorted(cache.rglob("*.nbc"))) == 2
