@@ -7,9 +7,14 @@ this repository is cached in
 
     <root>/<module>/<key>/            e.g. ~/.cache/roadside-kernels/occupant.rhs/3fa1c0.../
 
-where <key> is a SHA-256 of the module's source and of every repository file it imports at module
-level, directly or through other imports (`dependencies`): the callees numba links into the
-machine code and the module-level constants it freezes. numba's own locators key a kernel on its
+where <key> is a SHA-256 of the module's source and of every repository file it imports,
+directly or through other imports (`dependencies`): the callees numba links into the machine
+code and the module-level constants it freezes. An import counts wherever it stands (in a
+function, a class, a `with` block; not under `if TYPE_CHECKING:`), relative or absolute, with
+the `__init__.py` of every package it runs: over-counting recompiles, under-counting would load
+stale code. What the key cannot see is a global read at import from a data file or the
+environment: the engine's kernel modules read none (tests/plumbing/test_kernel_cache.py checks
+them and every file their keys cover). numba's own locators key a kernel on its
 own file and on the checkout's path, so a fresh clone, a second worktree or a branch switched
 back recompiles everything (about 75 CPU-s) and a changed callee leaves a caller's code stale;
 here the same sources load the same machine code wherever they are checked out, and any change
@@ -18,9 +23,15 @@ version, the Python version, the CPU and the argument types of each compiled sig
 
 <root>: $ROADSIDE_KERNEL_CACHE, else $NUMBA_CACHE_DIR (numba's own variable: an empty folder
 there gives a cold compile, as numba's locator would), else $XDG_CACHE_HOME/roadside-kernels,
-else ~/.cache/roadside-kernels. Each module keeps its KEEP_KEYS most recently written keys
-(a full set of the engine's kernels is about 10 MB); `rm -rf ~/.cache/roadside-kernels` forgets
-them all. Functions outside the repository (other libraries' kernels) keep numba's locators.
+else ~/.cache/roadside-kernels. Each module keeps its KEEP_KEYS most recently used keys (written
+into, or imported by a process: `prune`), and every key used in the last IN_USE_S seconds (a
+full set of the engine's kernels is about 10 MB); `rm -rf ~/.cache/roadside-kernels` forgets
+them all. Functions outside the repository (other libraries' kernels) keep numba's locators, as
+does every kernel when the root cannot be made or a dependency cannot be read.
+
+Two processes may compile or prune one module's folder at once: numba writes each file through
+a temporary name and a rename, and a data file gone between reading the index and loading it
+(pruned, deleted) is compiled again, not an error.
 
 This module is the one place in plumbing/ that imports numba; the modules without kernels never
 import it.
@@ -29,6 +40,7 @@ import it.
 from __future__ import annotations
 
 import ast
+import contextlib
 import functools
 import hashlib
 import os
@@ -41,6 +53,7 @@ from numba.core import caching
 
 ROOT = Path(__file__).resolve().parents[1]  # the repository
 KEEP_KEYS = 8  # keys (source versions) kept per module
+IN_USE_S = 3600.0  # a key folder used this recently is never pruned
 _KEY_CHARS = 24  # of the SHA-256 hex digest, in the folder's name
 
 
@@ -223,16 +236,21 @@ def module_name(path: Path, root: Path = ROOT) -> str:
     return ".".join(path.resolve().relative_to(root.resolve()).with_suffix("").parts)
 
 
-def prune(module_dir: Path, keep: int = KEEP_KEYS) -> list[Path]:
-    """Remove all but the `keep` most recently written key folders of one module; returns the
-    folders removed."""
+def prune(module_dir: Path, keep: int = KEEP_KEYS, grace_s: float = IN_USE_S) -> list[Path]:
+    """Remove all but the `keep` most recently used key folders of one module (a folder's
+    mtime: written, or touched by a process that imports its kernels), and none used in the
+    last `grace_s` seconds (a process may be about to write into it); returns the folders
+    removed."""
     try:
-        keys = sorted((d for d in module_dir.iterdir() if d.is_dir()),
-                      key=lambda d: d.stat().st_mtime_ns, reverse=True)
+        keys = sorted(((d.stat().st_mtime_ns, d) for d in module_dir.iterdir() if d.is_dir()),
+                      reverse=True)
     except OSError:
         return []
+    recent = time.time_ns() - grace_s * 1e9
     removed = []
-    for old in keys[keep:]:
+    for mtime_ns, old in keys[keep:]:
+        if mtime_ns > recent:
+            continue
         shutil.rmtree(old, ignore_errors=True)
         removed.append(old)
     return removed
@@ -277,6 +295,8 @@ class ContentLocator(caching._CacheLocator):
             # no cache folder to write (not writable, no home directory) or a dependency that
             # cannot be read or parsed: numba's next locator decides
             return None
+        with contextlib.suppress(OSError):  # in use: the last a prune removes
+            os.utime(self._cache_path)
         return self
 
 

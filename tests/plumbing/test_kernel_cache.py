@@ -10,6 +10,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -330,3 +331,19 @@ def test_concurrent_compiles_and_vanished_cache_files_recompile_instead_of_faili
     again = run(link, cache)
     assert (again["value"], again["f_hits"], again["g_hits"]) == (3.0, 0, 0)
     assert len(sorted(cache.rglob("*.nbc"))) == 2
+
+
+def test_prune_spares_a_key_in_use_and_the_locator_marks_its_key_in_use(tmp_path, monkeypatch):
+    """A key folder touched within the grace period (a process imported its kernels and may
+    be compiling into it) outlives the keep count."""
+    now = time.time_ns()
+    for i, mtime_ns in enumerate((0, 10**9, now - 20 * 10**9, now - 10 * 10**9)):
+        (tmp_path / f"k{i}").mkdir()
+        os.utime(tmp_path / f"k{i}", ns=(mtime_ns, mtime_ns))
+    assert sorted(p.name for p in kernel_cache.prune(tmp_path, keep=1)) == ["k0", "k1"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["k2", "k3"]
+    locator = _locator(monkeypatch, ROADSIDE_KERNEL_CACHE=str(tmp_path / "cache"))
+    key_dir = Path(locator.get_cache_path())
+    os.utime(key_dir, ns=(0, 0))
+    _locator(monkeypatch, ROADSIDE_KERNEL_CACHE=str(tmp_path / "cache"))
+    assert key_dir.stat().st_mtime > 10**9
