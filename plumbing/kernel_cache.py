@@ -30,8 +30,9 @@ them all. Functions outside the repository (other libraries' kernels) keep numba
 does every kernel when the root cannot be made or a dependency cannot be read.
 
 Two processes may compile or prune one module's folder at once: numba writes each file through
-a temporary name and a rename, and a data file gone between reading the index and loading it
-(pruned, deleted) is compiled again, not an error.
+a temporary name and a rename, saves into one key folder are serialised by a file lock
+(`_saved_under_lock`), and a data file gone between reading the index and loading it (pruned,
+deleted) is compiled again, not an error.
 
 This module is the one place in plumbing/ that imports numba; the modules without kernels never
 import it.
@@ -41,6 +42,7 @@ from __future__ import annotations
 
 import ast
 import contextlib
+import fcntl
 import functools
 import hashlib
 import os
@@ -297,14 +299,41 @@ class ContentLocator(caching._CacheLocator):
             return None
         with contextlib.suppress(OSError):  # in use: the last a prune removes
             os.utime(self._cache_path)
+        _OURS.add(self._cache_path)
         return self
 
 
+_OURS: set[str] = set()  # the key folders ContentLocator gives numba, this process
+
+
+def _saved_under_lock(save):
+    """numba's `IndexDataCacheFile.save` (read the index, write it with the new signature's
+    data file name, write that data file) holding an exclusive lock on `<index>.lock`, in the
+    key folders of this module: without it two processes saving different signatures of one
+    kernel at once can both take data file 1, leaving the index naming one signature and the
+    file holding the other's code (a key folder is shared by every checkout of the same
+    sources). Other caches save as numba does."""
+
+    @functools.wraps(save)
+    def locked(self, key, data):
+        if self._cache_path not in _OURS:
+            return save(self, key, data)
+        with open(self._index_path + ".lock", "a") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            return save(self, key, data)
+
+    locked.unlocked = save
+    return locked
+
+
 def install() -> None:
-    """ContentLocator first among numba's cache locators (once a process)."""
+    """ContentLocator first among numba's cache locators, and its folders' saves locked (once
+    a process)."""
     impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
     if ContentLocator not in impl._locator_classes:
         impl._locator_classes.insert(0, ContentLocator)
+    if not hasattr(caching.IndexDataCacheFile.save, "unlocked"):
+        caching.IndexDataCacheFile.save = _saved_under_lock(caching.IndexDataCacheFile.save)
 
 
 install()

@@ -347,3 +347,28 @@ def test_prune_spares_a_key_in_use_and_the_locator_marks_its_key_in_use(tmp_path
     os.utime(key_dir, ns=(0, 0))
     _locator(monkeypatch, ROADSIDE_KERNEL_CACHE=str(tmp_path / "cache"))
     assert key_dir.stat().st_mtime > 10**9
+
+
+def test_saves_into_a_key_folder_wait_for_its_lock(tmp_path, monkeypatch):
+    """numba's save of a signature into one of this module's key folders (index read, index
+    written, data written) runs under the index's lock, so two processes saving signatures
+    of one kernel cannot interleave; a save elsewhere takes no lock."""
+    import fcntl
+    import threading
+
+    from numba.core import caching
+
+    locator = _locator(monkeypatch, ROADSIDE_KERNEL_CACHE=str(tmp_path / "cache"))
+    cache_file = caching.IndexDataCacheFile(locator.get_cache_path(), "k.f-1.py311", "stamp")
+    done = threading.Event()
+    with open(cache_file._index_path + ".lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # another process saving
+        saver = threading.Thread(target=lambda: (cache_file.save("sig", b"code"), done.set()))
+        saver.start()
+        assert not done.wait(0.3)
+    assert done.wait(10)
+    saver.join()
+    assert cache_file.load("sig") == b"code"
+    elsewhere = caching.IndexDataCacheFile(str(tmp_path), "k.f-1.py311", "stamp")
+    elsewhere.save("sig", b"code")
+    assert not Path(elsewhere._index_path + ".lock").exists()
