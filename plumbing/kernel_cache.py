@@ -89,23 +89,25 @@ def _is_type_checking(test: ast.expr) -> bool:
         isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
 
 
-def import_statements(node: ast.AST):
-    """Every import statement of the tree, at any depth (functions, classes, `with` blocks
-    included: a function run at import time can set a global, and an import anywhere can
-    register numba overloads), except those of `if TYPE_CHECKING:` blocks."""
-    for child in ast.iter_child_nodes(node):
-        if isinstance(child, (ast.Import, ast.ImportFrom)):
-            yield child
-        elif isinstance(child, ast.If) and _is_type_checking(child.test):
-            for stmt in child.orelse:
-                yield from import_statements(ast.Module(body=[stmt], type_ignores=[]))
+def import_statements(body: list[ast.stmt]):
+    """Every import statement of the statements, at any depth (functions, classes, `with`
+    blocks included: a function run at import time can set a global, and an import anywhere
+    can register numba overloads), except those of `if TYPE_CHECKING:` blocks."""
+    for node in body:
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            yield node
+        elif isinstance(node, ast.If) and _is_type_checking(node.test):
+            yield from import_statements(node.orelse)
         else:
-            yield from import_statements(child)
+            for field in ("body", "orelse", "finalbody"):
+                yield from import_statements(getattr(node, field, None) or [])
+            for block in (*getattr(node, "handlers", ()), *getattr(node, "cases", ())):
+                yield from import_statements(block.body)
 
 
 # A file whose inode changed (ctime) less than this long ago may change again within the same
-# tick of the file system's clock, keeping its mtime and size: its parse, imports and key are
-# then computed afresh rather than taken from this process's memo.
+# tick of the file system's clock, keeping its mtime and size: its digest is then computed
+# from its bytes rather than taken from this process's memo.
 _RACY_NS = 2 * 10**9
 
 
@@ -117,20 +119,38 @@ def _stamp(path: Path) -> tuple[tuple[int, int, int, int], bool]:
     return stamp, time.time_ns() - st.st_ctime_ns < _RACY_NS
 
 
-def _memo(cached, *args, racy: bool):
-    """`cached(*args)` through its functools.cache unless a file it reads is racy."""
-    return cached.__wrapped__(*args) if racy else cached(*args)
+@functools.cache
+def _digest_by_stamp(path: Path, _stamp: tuple) -> bytes:
+    return hashlib.sha256(path.read_bytes()).digest()
+
+
+def digest(path: Path) -> bytes:
+    """SHA-256 of the file's bytes: memoised by its stat stamp, read afresh while racy."""
+    stamp, racy = _stamp(path)
+    if racy:
+        return hashlib.sha256(path.read_bytes()).digest()
+    return _digest_by_stamp(path, stamp)
+
+
+_PARSED: dict[tuple[Path, bytes], ast.Module] = {}  # (file, digest of its bytes) -> tree
+
+
+def _parse_digest(path: Path) -> tuple[ast.Module, bytes]:
+    """The file's syntax tree and the digest of the bytes it was parsed from."""
+    known = digest(path)
+    tree = _PARSED.get((path, known))
+    if tree is not None:
+        return tree, known
+    data = path.read_bytes()
+    # bytes: the parser honours a coding declaration, as the interpreter does
+    tree = ast.parse(data, filename=str(path))
+    parsed = hashlib.sha256(data).digest()
+    _PARSED[(path, parsed)] = tree
+    return tree, parsed
 
 
 def parse(path: Path) -> ast.Module:
-    stamp, racy = _stamp(path)
-    return _memo(_parse, path, stamp, racy=racy)
-
-
-@functools.cache
-def _parse(path: Path, _stamp: tuple) -> ast.Module:
-    # bytes: the parser honours a coding declaration, as the interpreter does
-    return ast.parse(path.read_bytes(), filename=str(path))
+    return _parse_digest(path)[0]
 
 
 def _module_file(root: Path, dotted: str) -> Path | None:
@@ -155,17 +175,23 @@ def _package(root: Path, path: Path) -> list[str]:
     return list(path.relative_to(root).parent.parts)
 
 
+_IMPORTED: dict[tuple[Path, Path, bytes], frozenset[Path]] = {}  # (root, file, digest) -> files
+
+
 def _imported_files(root: Path, path: Path) -> frozenset[Path]:
     """Files under root that `path` imports anywhere in its text (`import_statements`),
     absolute and relative imports, with the packages above each."""
-    stamp, racy = _stamp(path)
-    return _memo(_imports, root, path, stamp, racy=racy)
+    known = _IMPORTED.get((root, path, digest(path)))
+    if known is not None:
+        return known
+    tree, parsed = _parse_digest(path)
+    found = _IMPORTED[(root, path, parsed)] = _imports(root, path, tree)
+    return found
 
 
-@functools.cache
-def _imports(root: Path, path: Path, _stamp: tuple) -> frozenset[Path]:
+def _imports(root: Path, path: Path, tree: ast.Module) -> frozenset[Path]:
     out = set()
-    for node in import_statements(parse(path)):
+    for node in import_statements(tree.body):
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 if not path.is_relative_to(root):
@@ -213,23 +239,14 @@ def dependencies(path: Path, root: Path = ROOT) -> list[Path]:
 
 def source_key(path: Path, root: Path = ROOT) -> str:
     """SHA-256 (hex) of the file and of every repository file it depends on (`dependencies`):
-    each file's path relative to root and its bytes, in path order."""
+    each file's path relative to root and the SHA-256 of its bytes, in path order."""
     path, root = path.resolve(), root.resolve()
-    files = [path, *dependencies(path, root)]
-    stamps = [_stamp(f) for f in files]
-    stamped = tuple((f, stamp) for f, (stamp, _) in zip(files, stamps, strict=True))
-    return _memo(_key, stamped, root, racy=any(racy for _, racy in stamps))
-
-
-@functools.cache
-def _key(stamped: tuple[tuple[Path, tuple], ...], root: Path) -> str:
     h = hashlib.sha256()
-    for f, _ in stamped:
+    for f in [path, *dependencies(path, root)]:
         name = f.relative_to(root) if f.is_relative_to(root) else f
         h.update(name.as_posix().encode())
         h.update(b"\0")
-        h.update(f.read_bytes())
-        h.update(b"\0")
+        h.update(digest(f))
     return h.hexdigest()
 
 
