@@ -32,7 +32,7 @@ does every kernel when the root cannot be made or a dependency cannot be read.
 Two processes may compile or prune one module's folder at once: numba writes each file through
 a temporary name and a rename, saves into one key folder are serialised by a file lock
 (`_saved_under_lock`), and a data file gone between reading the index and loading it (pruned,
-deleted) is compiled again, not an error.
+deleted) or an index that cannot be read is compiled again, not an error.
 
 This module is the one place in plumbing/ that imports numba; the modules without kernels never
 import it.
@@ -46,6 +46,7 @@ import fcntl
 import functools
 import hashlib
 import os
+import pickle
 import shutil
 import time
 from pathlib import Path
@@ -64,7 +65,7 @@ def cache_root() -> Path:
     else ~/.cache/roadside-kernels."""
     for variable in ("ROADSIDE_KERNEL_CACHE", "NUMBA_CACHE_DIR"):
         if os.environ.get(variable):
-            return Path(os.environ[variable])
+            return Path(os.environ[variable]).expanduser().absolute()  # not the cwd's
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return Path(base) / "roadside-kernels"
 
@@ -343,14 +344,41 @@ def _saved_under_lock(save):
     return locked
 
 
+_UNREADABLE = (EOFError, pickle.UnpicklingError, ValueError, TypeError, AttributeError)
+
+
+def _unreadable_as_missing(load, missing):
+    """numba's `IndexDataCacheFile._load_index` or `load`, a file it cannot read (truncated, not
+    a pickle: no write of numba's leaves one, a disk or a hand can) counting as missing
+    (`missing`: an empty index, no data) in this module's key folders: the kernel is compiled
+    and the file written afresh instead of every run failing on it."""
+
+    @functools.wraps(load)
+    def tolerant(self, *args):
+        if self._cache_path not in _OURS:
+            return load(self, *args)
+        try:
+            return load(self, *args)
+        except _UNREADABLE:
+            return missing()
+
+    tolerant.strict = load
+    return tolerant
+
+
 def install() -> None:
-    """ContentLocator first among numba's cache locators, and its folders' saves locked (once
-    a process)."""
+    """ContentLocator first among numba's cache locators, its folders' saves locked and their
+    unreadable files read as missing (once a process)."""
     impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
     if ContentLocator not in impl._locator_classes:
         impl._locator_classes.insert(0, ContentLocator)
-    if not hasattr(caching.IndexDataCacheFile.save, "unlocked"):
-        caching.IndexDataCacheFile.save = _saved_under_lock(caching.IndexDataCacheFile.save)
+    files = caching.IndexDataCacheFile
+    if not hasattr(files.save, "unlocked"):
+        files.save = _saved_under_lock(files.save)
+    if not hasattr(files._load_index, "strict"):
+        files._load_index = _unreadable_as_missing(files._load_index, dict)
+    if not hasattr(files.load, "strict"):
+        files.load = _unreadable_as_missing(files.load, lambda: None)
 
 
 install()

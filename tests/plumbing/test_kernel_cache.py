@@ -221,7 +221,7 @@ def _locator(monkeypatch, **env):
 
 def test_the_root_follows_the_environment(tmp_path, monkeypatch):
     """$ROADSIDE_KERNEL_CACHE, then $NUMBA_CACHE_DIR, then $XDG_CACHE_HOME: the key folders
-    are made there."""
+    are made there (a relative folder: under the current directory)."""
     for env, root in (({"ROADSIDE_KERNEL_CACHE": str(tmp_path / "r k"),
                         "NUMBA_CACHE_DIR": str(tmp_path / "n")}, tmp_path / "r k"),
                       ({"NUMBA_CACHE_DIR": str(tmp_path / "n")}, tmp_path / "n"),
@@ -229,6 +229,9 @@ def test_the_root_follows_the_environment(tmp_path, monkeypatch):
         locator = _locator(monkeypatch, **env)
         assert Path(locator.get_cache_path()).parent == root / "criteria.biquad"
         assert Path(locator.get_cache_path()).is_dir()
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("ROADSIDE_KERNEL_CACHE", "relative")
+    assert kernel_cache.cache_root() == tmp_path / "relative"  # fixed at the cwd of its reading
 
 
 def test_a_cache_root_that_cannot_be_made_leaves_the_kernel_to_numba_s_locators(tmp_path,
@@ -289,6 +292,18 @@ def kernel_files(root: Path) -> list[Path]:
                if (root / package).is_dir() for p in sorted((root / package).rglob("*.py"))
                if "from plumbing.kernel_cache import njit" in p.read_text(encoding="utf-8")]
     return sorted({f for m in modules for f in [m, *kernel_cache.dependencies(m, root)]})
+
+
+def test_no_engine_module_extends_numba():
+    """An `@overload`, `@intrinsic` or `register_jitable` registered by a module a kernel's
+    file does not import changes its machine code outside its key: the engine has none."""
+    offenders = [str(p.relative_to(ROOT)) for package in ("criteria", "vehicle", "occupant",
+                                                          "pipeline", "plumbing")
+                 for p in sorted((ROOT / package).rglob("*.py"))
+                 if any(word in p.read_text(encoding="utf-8")
+                        for word in ("numba.extending", "numba.core.extending", "register_jitable",
+                                     "generated_jit"))]
+    assert offenders == []
 
 
 def test_no_kernel_reads_a_file_or_the_environment_at_import(tmp_path):
@@ -372,3 +387,20 @@ def test_saves_into_a_key_folder_wait_for_its_lock(tmp_path, monkeypatch):
     elsewhere = caching.IndexDataCacheFile(str(tmp_path), "k.f-1.py311", "stamp")
     elsewhere.save("sig", b"code")
     assert not Path(elsewhere._index_path + ".lock").exists()
+
+
+def test_an_unreadable_index_or_data_file_counts_as_missing(tmp_path, monkeypatch):
+    """A truncated index or data file in a key folder (a disk or a hand; numba's writes go
+    through a rename) reads as absent, and the next save writes it afresh."""
+    from numba.core import caching
+
+    locator = _locator(monkeypatch, ROADSIDE_KERNEL_CACHE=str(tmp_path / "cache"))
+    cache_file = caching.IndexDataCacheFile(locator.get_cache_path(), "k.f-1.py311", "stamp")
+    cache_file.save("sig", b"code")
+    data = Path(cache_file._data_path(cache_file._load_index()["sig"]))
+    data.write_bytes(data.read_bytes()[:3])
+    assert cache_file.load("sig") is None
+    Path(cache_file._index_path).write_bytes(b"\x80\x05")
+    assert cache_file.load("sig") is None
+    cache_file.save("sig", b"again")
+    assert cache_file.load("sig") == b"again"
