@@ -36,10 +36,28 @@ def _angle_back(t_s: float, ramp_s: float, end_rad: float) -> float:
     return end_rad * min(t_s / ramp_s, 1.0)
 
 
-def _pull_post_over(overrides: list[str], end_deg: float, ramp_s: float, hold_s: float):
+def _iterated(f, x, times: int):
+    """`f` applied `times` times to `x`, as a plain loop gives it, stopping once the iterates
+    repeat: at a fixed point, or in the two-cycle of the last bit that rounding can leave (then
+    the count's parity says which of the two the remaining applications end on)."""
+    before = None
+    for n in range(times):
+        after = f(x)
+        if np.array_equal(after, x):
+            return after
+        if before is not None and np.array_equal(after, before):
+            return after if (times - n - 1) % 2 == 0 else x
+        before, x = x, after
+    return x
+
+
+def _pull_post_over(overrides: list[str], end_deg: float, ramp_s: float, hold_s: float,
+                    until_release: bool = False):
     """2 spans of 1 segment (base hinge at 0, the one post at L, the anchor's pin at 2 L): the post
     turned back kinematically about its pivot from 0 to `end_deg` over `ramp_s`, then held. A
-    test-only mass-proportional damper (40 1/s) settles the rail; statics do not depend on it."""
+    test-only mass-proportional damper (40 1/s) settles the rail; statics do not depend on it.
+    `until_release`: the run ends with the step in which the rail lets go of the post (the
+    release's time, force and energy are booked then; the rows end with that step's)."""
     # the ends rigid to the rail's yield: the connection alone (the anchorage: test_guardrail_anchor.py)
     spec = load_hardware_spec("guardrail-mgs", ["spans=2", "segments_per_span=1", "rail_vertical=true",
                                                 "anchor_capacity_n=445000", "anchor_stiffness_n_per_m=1e15",
@@ -66,6 +84,8 @@ def _pull_post_over(overrides: list[str], end_deg: float, ramp_s: float, hold_s:
                                       pb.WORLD_FRAME, physicsClientId=c)
             rows.append((t, angle, rail.connections[0], rail._conn_elastic_n[0]))
             world.step()
+            if until_release and not rail.connections[0]:
+                break
         pb.resetJointState(rail.post_body, 0, angle, 0.0, physicsClientId=c)
         world.readout.clear()
         p_rail, _, p_post, _ = rail._connection_points(c, [0]) if rail.connections[0] else (None, None, None, None)
@@ -93,11 +113,12 @@ def _rail_load(spec, offset: np.ndarray) -> np.ndarray:
     2 T d / L. The connection spring is in series: d = offset - F / k."""
     L = spec.segment_length_m
     linear = 5.0 * np.array([spec.rail_ei_nm2, spec.rail_vertical_ei_nm2]) / L**3
-    d = np.array(offset, float)
-    for _ in range(50):
-        force = linear * d + spec.rail_ea_n * float(d @ d) * d / L**3
-        d = offset - force / CONNECTION_STIFFNESS_N_PER_M
-    return force
+
+    def force(d):
+        return linear * d + spec.rail_ea_n * float(d @ d) * d / L**3
+
+    d = _iterated(lambda d: offset - force(d) / CONNECTION_STIFFNESS_N_PER_M, np.array(offset, float), 49)
+    return force(d)  # the 50th iteration's force
 
 
 @pytest.mark.slow
@@ -121,7 +142,8 @@ def test_the_rail_lets_go_when_the_bolt_reaches_its_pull_through_load():
     # (statics above) and the rail lets go once it reaches the 12 kN pull-through set here.
     pull_through = 12000.0
     spec, rail, rows, _ = _pull_post_over([f"connection_pull_through_n={pull_through:g}",
-                                           "connection_pull_through_travel_m=0"], 2.0, 0.2, 0.0)
+                                           "connection_pull_through_travel_m=0"], 2.0, 0.2, 0.0,
+                                          until_release=True)
     hold = [r for r in rows if r[2]]
     assert len(hold) < len(rows), "the connection never let go"
     t_release = rail.post_released_s[0]
@@ -172,8 +194,8 @@ def _quasi_static_travel(spec, angles_rad: np.ndarray, pull_through_n: float) ->
     slip, d, travel, out = np.zeros(2), np.zeros(2), 0.0, []
     for angle in angles_rad:
         u = _post_point_offset(spec, angle)
-        for _ in range(100):  # elastic trial: the rail follows the post point less the slip
-            d = u - slip - rail_force(d) / k
+        # elastic trial: the rail follows the post point less the slip (100 iterations)
+        d = _iterated(lambda d, u=u, slip=slip: u - slip - rail_force(d) / k, d, 100)
         if np.linalg.norm(rail_force(d)) > pull_through_n:
             def residual(x, u=u, slip=slip):
                 force = rail_force(x[:2])
@@ -195,7 +217,8 @@ def test_the_bolt_head_travels_at_the_pull_through_load_before_the_rail_lets_go(
     # springs in series give (_quasi_static_travel); the travel's work is booked as connection slip.
     pull_through, travel = 12000.0, 0.004
     spec, rail, rows, _ = _pull_post_over([f"connection_pull_through_n={pull_through:g}",
-                                           f"connection_pull_through_travel_m={travel:g}"], 2.0, 0.2, 0.0)
+                                           f"connection_pull_through_travel_m={travel:g}"], 2.0, 0.2, 0.0,
+                                          until_release=True)
     assert not rail.connections[0], "the connection never let go"
     angle_release = _angle_back(rail.post_released_s[0], 0.2, math.radians(2.0))
     angles = np.radians(np.linspace(0.0, 2.0, 2001))

@@ -60,7 +60,8 @@ def test_rigid_wall_crush_follows_the_plastic_force_crush_law():
 
 class _TiltTable(PassiveHardware):
     """A tilt table without a table: gravity turned about the world X axis by `angle_rad(t)`
-    towards -Y, so the flat ground is a cross slope falling to the vehicle's right."""
+    towards -Y, so the flat ground is a cross slope falling to the vehicle's right. Setting
+    `run_complete` ends the run after the step (once what a test measures has happened)."""
 
     name = "tilt"
     changes_state_in_step = False
@@ -81,8 +82,9 @@ class _TiltTable(PassiveHardware):
 def _lift_off(spec, fast_to_deg: float, rate_dps: float, end_deg: float) -> tuple[float, float, float]:
     """Tilt (deg) at which the vehicle's uphill (left) wheels first both carry no load, with the
     body's roll (deg, right side down positive) and the downhill (right) springs' mean compression
-    (m) then; the table tilted to `fast_to_deg` in 1 s, then by `rate_dps` up to `end_deg`; ground x
-    tyre friction 1.6 (no sliding before 58 deg). A faster approach excites the body's roll: tilted to
+    (m) then; the table tilted to `fast_to_deg` in 1 s, then by `rate_dps` up to `end_deg` (the run
+    ends at the lift-off: nothing after it is read); ground x tyre friction 1.6 (no sliding before
+    58 deg). A faster approach excites the body's roll: tilted to
     43 deg in 1 s the 2000P's uphill wheels lift at 43.3 deg, against 47.9 deg tilted to 38 deg in 1 s
     and then by 2.5 deg/s."""
     from vehicle.impact import vehicle_body
@@ -93,6 +95,11 @@ def _lift_off(spec, fast_to_deg: float, rate_dps: float, end_deg: float) -> tupl
 
     rows: list[tuple] = []
     original = vehicle_body.VehicleBody.apply_controls
+    dt = 1e-3
+    table = _TiltTable(angle)
+
+    def lifted(row, i: int) -> bool:
+        return row[0] < 1.0 and row[1] < 1.0 and i * dt > 1.0
 
     def recording(self, contacts):
         original(self, contacts)
@@ -100,15 +107,15 @@ def _lift_off(spec, fast_to_deg: float, rate_dps: float, end_deg: float) -> tupl
         q = [pb.getJointState(self.id, j, physicsClientId=c)[0] for j in (vehicle_body.CARRIERS[1], vehicle_body.CARRIERS[3])]
         roll = pb.getEulerFromQuaternion(pb.getBasePositionAndOrientation(self.id, physicsClientId=c)[1])[0]
         rows.append((*self.state.wheel_normal_n[[0, 2]], roll, float(np.mean(q))))
+        table.run_complete = table.run_complete or lifted(rows[-1], len(rows) - 1)
 
-    dt = 1e-3
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(vehicle_body.VehicleBody, "apply_controls", recording)
-        simulate_impact(ImpactSetup(spec, 0.0, hardware=[_TiltTable(angle)],
+        simulate_impact(ImpactSetup(spec, 0.0, hardware=[table],
                                     duration_s=1.0 + (end_deg - fast_to_deg) / rate_dps, dt_s=dt,
                                     ground_friction=2.0, scene_every_s=None))
     a = np.array(rows)
-    off = np.flatnonzero((a[:, 0] < 1.0) & (a[:, 1] < 1.0) & (np.arange(len(a)) * dt > 1.0))
+    off = np.flatnonzero([lifted(row, i) for i, row in enumerate(a)])
     assert off.size, "the uphill wheels never lifted"
     i = off[0]
     return float(np.degrees(angle(i * dt))), float(np.degrees(a[i, 2])), float(a[i, 3])
