@@ -37,17 +37,19 @@ def _angle_back(t_s: float, ramp_s: float, end_rad: float) -> float:
 
 
 def _iterated(f, x, times: int):
-    """`f` applied `times` times to `x`, as a plain loop gives it, stopping once the iterates
-    repeat: at a fixed point, or in the two-cycle of the last bit that rounding can leave (then
-    the count's parity says which of the two the remaining applications end on)."""
-    before = None
+    """`f` applied `times` times to the array `x`, as a plain loop gives it, stopping once the
+    iterates repeat bit for bit: at a fixed point, or in the two-cycle of the last bit that
+    rounding can leave (then the count's parity says which of the two the remaining applications
+    end on)."""
+    before, bits = None, x.tobytes()
     for n in range(times):
         after = f(x)
-        if np.array_equal(after, x):
+        after_bits = after.tobytes()
+        if after_bits == bits:
             return after
-        if before is not None and np.array_equal(after, before):
+        if after_bits == before:
             return after if (times - n - 1) % 2 == 0 else x
-        before, x = x, after
+        before, bits, x = bits, after_bits, after
     return x
 
 
