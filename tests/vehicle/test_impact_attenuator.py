@@ -71,7 +71,7 @@ def test_bad_attenuator_data_is_refused():
 # Measured (modified NCHRP 350 test 3-31, 1991 kg pickup, 109.4 km/h, ten bays, 8978 mm):
 MEASURED_OIV_X_MPS = 8.6
 MEASURED_ORA_X_G = 16.5
-# Simulated figures quoted in README `impact` (dt 2e-4 s). Tolerances: regression pins, a few
+# Simulated figures quoted in docs/impact-models.md (calibration; dt 2e-4 s). Tolerances: regression pins, a few
 # per cent (the run is deterministic; they allow small changes in the vehicle data).
 SIM_OIV_X_MPS, SIM_ORA_X_G, SIM_STROKE_M, SIM_STOP_M = 10.2, 12.9, 6.35, 6.70
 TAU = "tau-ii-10bay"
@@ -126,7 +126,7 @@ def test_tau_stage_masses_join_as_in_the_hand_calculation(tau_run):
 
 @pytest.mark.slow
 def test_tau_calibration_figures_quoted_in_readme(tau_run):
-    """Regression pin of the README calibration row, with the measured values beside: the model
+    """Regression pin of the calibration row of docs/impact-models.md, with the measured values beside: the model
     is outside the test (OIV 19 % high, ORA 22 % low), and this says by how much."""
     _, summary, _ = tau_run
     assert summary["oiv_x_mps"] == pytest.approx(SIM_OIV_X_MPS, abs=0.3)

@@ -87,7 +87,7 @@ def test_ss118_base_saturates_before_release_and_impulses_balance():
                                                    rel=0.05)
     assert r.energy_j["hardware_breakaway_sign_post_hinge"] == resp["hinge_energy_j"]
     assert abs(r.energy_j["residual"]) < 0.05 * r.energy_j["vehicle_mechanical_lost"]
-    # Calibration figure (README): 0.47 m/s simulated against 0.59 m/s measured. Pinned to +-10 %
+    # Calibration figure (docs/impact-models.md): 0.47 m/s simulated against 0.59 m/s measured. Pinned to +-10 %
     # so a change in the model shows; the 10 kN slip force assumed before gave 0.22 m/s, the
     # sourced joint on a rigid post with a moment-resisting base 0.43 m/s.
     assert dv == pytest.approx(0.47, rel=0.10)
@@ -266,9 +266,9 @@ def test_ss60_couplings_fracture_at_once_and_the_ledger_closes():
     e = r.energy_j
     assert e["hardware_breakaway_sign_base_fracture"] == rel["energy_j"]
     assert abs(e["residual"]) < 0.05 * e["vehicle_mechanical_lost"]
-    # Calibration figures (README): primary impact 0.41 m/s by 0.1 s, 0.65 m/s by 0.3 s with the
+    # Calibration figures (docs/impact-models.md): primary impact 0.41 m/s by 0.1 s, 0.65 m/s by 0.3 s with the
     # falling post's strikes on the car; measured 4.5 m/s (FHWA letter SS-60A). Pinned to +-10 %
-    # so a change in the model shows; the measured value is far outside (README verdict).
+    # so a change in the model shows; the measured value is far outside (the verdict in docs/impact-models.md).
     assert dv_primary == pytest.approx(0.41, rel=0.10)
     assert dv_end == pytest.approx(0.65, rel=0.10)
     assert dv_end < 0.5 * 4.5
@@ -285,7 +285,7 @@ def test_ss60_dt_halving():
         assert p2 == pytest.approx(p1, rel=0.05) and e2 == pytest.approx(e1, rel=0.05)
         if extra:
             assert s1["oiv_x_mps"] is not None and s2["oiv_x_mps"] == pytest.approx(s1["oiv_x_mps"], rel=0.05)
-            assert p1 == pytest.approx(2.94, rel=0.10)  # README sensitivity figure (by 0.1 s)
+            assert p1 == pytest.approx(2.94, rel=0.10)  # sensitivity figure of docs/impact-models.md (by 0.1 s)
 
 
 # ---------------------------------------------------- SS-50 wood post (third calibration case)

@@ -39,7 +39,7 @@ def test_guardrail_redirects_the_small_car_and_the_ledger_closes(coarse):
     assert s["working_width_m"] >= s["dynamic_deflection_m"]
     # An angled hit loads the occupant sideways; since the splices slide the small car pockets
     # deeper and its OIV_x (7.9 m/s) exceeds OIV_y (7.5): typical tests show the lateral one larger
-    # (README "impact"), so only the MASH limits are asserted here.
+    # (docs/impact-models.md), so only the MASH limits are asserted here.
     assert 3.0 < s["oiv_y_mps"] < 12.0 and s["oiv_x_mps"] < 12.0
     hw = s["hardware"]["guardrail"]
     assert hw["posts_yielded"] and hw["rail_segments_yielded_bending"] > 0

@@ -23,9 +23,9 @@ from vehicle.vehicle_spec import load_vehicle
 
 V0 = 100 / 3.6
 DT = 4e-4  # the sand barrels' default step (the sand_barrels type's dt_s); halved below
-# MASH 3-30 figures the README quotes (model output, no measured test behind them): a
-# regression pin, re-measure and update README and this together (within 3 %).
-README_3_30 = {"oiv_x_mps": 10.66, "ora_x_g": 18.6}
+# MASH 3-30 figures docs/impact-models.md quotes (model output, no measured test behind them): a
+# regression pin, re-measure and update the doc and this together (within 3 %).
+QUOTED_3_30 = {"oiv_x_mps": 10.66, "ora_x_g": 18.6}
 
 
 def _centred(vehicle: str, duration_s: float):
@@ -135,7 +135,7 @@ def test_sand_barrels_stop_the_vehicle_as_the_momentum_method_says(vehicle, dura
     assert risk["oiv_x_mps"] == pytest.approx(hand_risk["oiv_x_mps"], rel=0.08)
     # ORA follows from the strongest row exchange: the struck barrels' sand momentum flux
     # sum(m v_a^2 / D) over the vehicle mass (the hand calculation's row-averaged deceleration is
-    # lower; see README).
+    # lower; see docs/impact-models.md).
     strongest = max(row["force_n"] for row in done) / (spec.mass_kg * G0)
     assert risk["ora_x_g"] == pytest.approx(strongest, rel=0.15)
     assert risk["ora_x_g"] > hand_risk["ora_x_g"]
@@ -171,7 +171,7 @@ def test_mash_3_30_offset_meets_only_the_barrels_in_its_path(mash_3_30):
     assert risk["ora_x_g"] == pytest.approx(strongest, rel=0.15)
     # The offset pushes the car sideways a little and yaws it (struck barrels off its centreline).
     assert abs(risk["oiv_y_mps"]) < 0.2 * risk["oiv_x_mps"]
-    for key, quoted in README_3_30.items():
+    for key, quoted in QUOTED_3_30.items():
         assert risk[key] == pytest.approx(quoted, rel=0.03), key
     e = r.energy_j
     assert abs(e["residual"]) < 0.05 * e["vehicle_mechanical_lost"]

@@ -404,7 +404,7 @@ def test_a_berm_stands_lifted_off_the_ground_plane_with_a_skirt_below_it():
 @pytest.mark.slow
 def test_pickup_at_an_angle_onto_the_steep_berm_rolls_and_converges_in_dt():
     """2270P at 100 km/h, 15 deg onto the shipped 1 m, 1V:2H berm: the right wheels climb first
-    and the truck rolls (not tuned to any target; README "Terrain" compares with the 1971 TTI
+    and the truck rolls (not tuned to any target; docs/impact-models.md "Terrain" compares with the 1971 TTI
     berm tests). Maximum roll measured 47.9 / 48.0 / 48.1 deg at dt 5e-4 / 2.5e-4 / 1.25e-4 on the
     terrain mesh (50.2 / 47.9 / 46.8 on the height field at 2c894eb; 31.4 / 31.4 / 31.3 deg at
     tyre-soil 0.64, 7e29697), ledger -1.1 / -0.5 / -0.3 %. Halving dt changes it by < 5 %. The
