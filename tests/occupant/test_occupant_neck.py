@@ -237,7 +237,8 @@ def test_roadside_run_gives_neck_and_chest_deflection_verdicts(tmp_path):
     for key in ("nij", "neck_tension_n", "neck_compression_n"):
         assert np.isfinite(c[key]) and c[key] >= 0.0
         assert v[key] in {"pass", "above preferred", "fail"}
-    assert c["nij"] > 0.1 and c["neck_tension_n"] > 300.0  # measured 0.56 (NTE), 1462 N (docs/occupant-model.md)
+    # floors that show the load cell reads a load in this belted run (not figures of a test)
+    assert c["nij"] > 0.1 and c["neck_tension_n"] > 300.0
     print({k: c[k] for k in ("chest_deflection_mm", "chest_vc_mps")})
     for key in ("chest_deflection_mm", "chest_vc_mps"):
         assert np.isfinite(c[key]) and c[key] > 0.0
