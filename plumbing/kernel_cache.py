@@ -155,7 +155,19 @@ def parse(path: Path) -> ast.Module:
 
 
 def _module_file(root: Path, dotted: str) -> Path | None:
+    """The file of module `dotted` under root (a.b: a/b.py or a/b/__init__.py), or None;
+    remembered while the folder holding it is unchanged (a file added or removed there changes
+    the folder's mtime)."""
     base = root.joinpath(*dotted.split("."))
+    try:
+        folder_ns = base.parent.stat().st_mtime_ns
+    except OSError:
+        return None
+    return _module_file_in(base, folder_ns)
+
+
+@functools.cache
+def _module_file_in(base: Path, _folder_mtime_ns: int) -> Path | None:
     for candidate in (base.with_suffix(".py"), base / "__init__.py"):
         if candidate.is_file():
             return candidate  # not resolved: a symlink inside root keeps its name under root
@@ -238,17 +250,30 @@ def dependencies(path: Path, root: Path = ROOT) -> list[Path]:
     return sorted(seen - {root / SELF, path})
 
 
+# (file, root) -> (the stat stamps of the files its key covers, the key): a module's kernels
+# share one key, worked out once a process while none of those files changes
+_KEYS: dict[tuple[Path, Path], tuple[tuple[tuple[Path, tuple], ...], str]] = {}
+
+
 def source_key(path: Path, root: Path = ROOT) -> str:
     """SHA-256 (hex) of the file and of every repository file it depends on (`dependencies`):
     each file's path relative to root and the SHA-256 of its bytes, in path order."""
     path, root = path.resolve(), root.resolve()
+    known = _KEYS.get((path, root))
+    if known is not None and all(_stamp(f) == (stamp, False) for f, stamp in known[0]):
+        return known[1]
+    files = [path, *dependencies(path, root)]
     h = hashlib.sha256()
-    for f in [path, *dependencies(path, root)]:
+    for f in files:
         name = f.relative_to(root) if f.is_relative_to(root) else f
         h.update(name.as_posix().encode())
         h.update(b"\0")
         h.update(digest(f))
-    return h.hexdigest()
+    key = h.hexdigest()
+    stamps = [(f, _stamp(f)) for f in files]
+    if not any(racy for _, (_, racy) in stamps):  # a file changed just now may change again
+        _KEYS[(path, root)] = (tuple((f, stamp) for f, (stamp, _) in stamps), key)
+    return key
 
 
 def module_name(path: Path, root: Path = ROOT) -> str:

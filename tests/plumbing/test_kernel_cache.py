@@ -404,3 +404,15 @@ def test_an_unreadable_index_or_data_file_counts_as_missing(tmp_path, monkeypatc
     assert cache_file.load("sig") is None
     cache_file.save("sig", b"again")
     assert cache_file.load("sig") == b"again"
+
+
+def test_a_module_added_later_in_the_process_is_a_dependency_once_imported(tmp_path):
+    """The module-file lookups are remembered per folder state: a module created after the
+    first key, then imported by the kernel's file, enters the key."""
+    a = checkout(tmp_path / "a")
+    caller = a / "pkg" / "caller.py"
+    first = kernel_cache.source_key(caller, a)
+    (a / "pkg" / "late.py").write_text("L = 3.0\n")
+    caller.write_text("from pkg.late import L\n" + caller.read_text())
+    assert "late.py" in {p.name for p in kernel_cache.dependencies(caller, a)}
+    assert kernel_cache.source_key(caller, a) != first
