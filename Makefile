@@ -18,9 +18,9 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
-# on a cold numba cache `roadside run` compiles the occupant's kernels in 2 processes beside its
-# impact, announced (a fresh clone: about 43-46 s in all, against about 61 s for `roadside
-# compile` first and the run after it); warm, it loads them
+# with the numba kernels not yet in the machine's kernel cache (plumbing/kernel_cache.py: keyed
+# by the content of their sources, shared by every checkout) `roadside run` compiles the occupant's
+# kernels in 2 processes beside its impact, announced (about 55 s in all); otherwise it loads them
 run: $(STAMP)
 	$(BIN)/roadside run
 
