@@ -446,8 +446,12 @@ def make_client(workers: int, scheduler: str | None, timeout_s: float = 10.0):
     settings = {**LOCAL_WORKER_CONFIG,
                 "distributed.worker.multiprocessing-method": _worker_start_method()}
     with dask.config.set(settings), _workers_ignore_ctrl_c():  # the nanny passes the settings on
+        # silence_logs=CRITICAL: after a Ctrl-C the scheduler closes while a worker is inside a
+        # variant, and that worker's next heartbeat logged "Failed to communicate with scheduler"
+        # with its traceback at ERROR; a variant's own error reaches the client as its result
+        # (the batch records it), so the workers' logs hold nothing a user acts on
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=":0", silence_logs=40)  # any free port
+                               dashboard_address=":0", silence_logs=50)  # any free port
     return Client(cluster), cluster
 
 
