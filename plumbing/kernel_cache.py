@@ -301,23 +301,14 @@ def prune(module_dir: Path, keep: int = KEEP_KEYS, grace_s: float = IN_USE_S) ->
     return removed
 
 
-class ContentLocator(caching._CacheLocator):
-    """numba's cache locator for the functions of the repository's files: the folder and the
-    freshness stamp are the source key of the function's file (`source_key`)."""
+class KeyedLocator(caching._CacheLocator):
+    """A numba cache locator whose folder and freshness stamp are given (a content key), the
+    function told apart from others of its file by its first line."""
 
-    def __init__(self, py_func, py_file):
-        path = Path(py_file).resolve()
-        self._py_file = str(path)
+    def __init__(self, py_func, cache_path: str, stamp: str):
         self._lineno = py_func.__code__.co_firstlineno
-        self._stamp = source_key(path)
-        self._module_dir = cache_root() / module_name(path)
-        self._cache_path = str(self._module_dir / self._stamp[:_KEY_CHARS])
-
-    def ensure_cache_path(self):
-        new = not os.path.isdir(self._cache_path)
-        super().ensure_cache_path()
-        if new:
-            prune(self._module_dir)
+        self._cache_path = cache_path
+        self._stamp = stamp
 
     def get_cache_path(self):
         return self._cache_path
@@ -327,6 +318,24 @@ class ContentLocator(caching._CacheLocator):
 
     def get_disambiguator(self):
         return str(self._lineno)
+
+
+class ContentLocator(KeyedLocator):
+    """numba's cache locator for the functions of the repository's files: the folder and the
+    freshness stamp are the source key of the function's file (`source_key`)."""
+
+    def __init__(self, py_func, py_file):
+        path = Path(py_file).resolve()
+        self._py_file = str(path)
+        stamp = source_key(path)
+        self._module_dir = cache_root() / module_name(path)
+        super().__init__(py_func, str(self._module_dir / stamp[:_KEY_CHARS]), stamp)
+
+    def ensure_cache_path(self):
+        new = not os.path.isdir(self._cache_path)
+        super().ensure_cache_path()
+        if new:
+            prune(self._module_dir)
 
     @classmethod
     def from_function(cls, py_func, py_file):
@@ -391,12 +400,19 @@ def _unreadable_as_missing(load, missing):
     return tolerant
 
 
+def locator_classes() -> list:
+    """numba's list of cache locator classes, tried in order for each cached function (the list
+    itself: inserting into it changes what numba tries)."""
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+    return impl._locator_classes
+
+
 def install() -> None:
     """ContentLocator first among numba's cache locators, its folders' saves locked and their
     unreadable files read as missing (once a process)."""
-    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
-    if ContentLocator not in impl._locator_classes:
-        impl._locator_classes.insert(0, ContentLocator)
+    classes = locator_classes()
+    if ContentLocator not in classes:
+        classes.insert(0, ContentLocator)
     files = caching.IndexDataCacheFile
     if not hasattr(files.save, "unlocked"):
         files.save = _saved_under_lock(files.save)

@@ -30,8 +30,6 @@ import importlib.util
 from collections.abc import Iterator
 from pathlib import Path
 
-from numba.core import caching
-
 from plumbing import kernel_cache
 
 # dtwalign.dtw's names of the kernels -> their modules (the first part of a cache file's name)
@@ -55,28 +53,15 @@ def cache_dir() -> Path:
     return kernel_cache.cache_root() / "tests.dtwalign" / h.hexdigest()[:24]
 
 
-class _PackageLocator(caching._CacheLocator):
+class _PackageLocator(kernel_cache.KeyedLocator):
     """numba's cache locator for dtwalign's functions inside cached_kernels(): cache_dir(), its
     key the stamp (the package's content, wherever it is installed)."""
-
-    def __init__(self, py_func, py_file):
-        self._lineno = py_func.__code__.co_firstlineno
-        self._cache_path = str(cache_dir())
-
-    def get_cache_path(self):
-        return self._cache_path
-
-    def get_source_stamp(self):
-        return Path(self._cache_path).name
-
-    def get_disambiguator(self):
-        return str(self._lineno)
 
     @classmethod
     def from_function(cls, py_func, py_file):
         if Path(py_file).resolve().parent != package_dir():
             return None
-        self = cls(py_func, py_file)
+        self = cls(py_func, str(cache_dir()), cache_dir().name)
         try:
             self.ensure_cache_path()
         except OSError:
@@ -97,12 +82,12 @@ def cached_kernels() -> Iterator[None]:
     import numba
 
     dtwalign_dtw = importlib.import_module("dtwalign.dtw")  # the module, not dtwalign.dtw()
-    impl = caching.CacheImpl if hasattr(caching, "CacheImpl") else caching._CacheImpl
-    impl._locator_classes.insert(0, _PackageLocator)  # read once, when each locator is made
+    classes = kernel_cache.locator_classes()
+    classes.insert(0, _PackageLocator)  # read once, when each locator is made
     try:
         cached = {name: numba.njit(cache=True)(getattr(dtwalign_dtw, name).py_func) for name in KERNELS}
     finally:
-        impl._locator_classes.remove(_PackageLocator)
+        classes.remove(_PackageLocator)
     real = {name: getattr(dtwalign_dtw, name) for name in KERNELS}
     try:
         for name, kernel in cached.items():
