@@ -74,3 +74,21 @@ def seat_for(body: Body, interior: Interior) -> Interior:
                          f"by stature (seating.seat_track = \"by_stature\") and the body file "
                          f"states none")
     return interior.seat_shifted([track_offset_m(interior.seating, stature), 0.0, 0.0])
+
+
+def seat_gaps_m(body: Body, interior: Interior) -> tuple[float, float]:
+    """(chest sphere surface to the wheel hub, the rim's centre; left knee sphere surface to the
+    knee bolster's plane), m, of `body` placed (occupant.posture.place_seated, before settling)
+    on the seat `seat_for` gives it in `interior`, which has a steering wheel and a knee
+    bolster."""
+    from occupant.posture import place_seated
+    from occupant.simulate import sphere_positions
+
+    seated = seat_for(body, interior)
+    p = sphere_positions(body, place_seated(body, seated))
+    surf = {s.name: s for s in seated.surfaces}
+    chest, knee = body.sphere_names.index("chest"), body.sphere_names.index("left_knee")
+    hub_gap = np.linalg.norm(surf["steering_wheel"].vertices_m.mean(axis=0) - p[chest]) - body.sphere_radius[chest]
+    bolster = surf["knee_bolster"]
+    knee_gap = (p[knee] - bolster.vertices_m[0]) @ bolster.normal - body.sphere_radius[knee]
+    return float(hub_gap), float(knee_gap)

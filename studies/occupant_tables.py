@@ -154,27 +154,18 @@ def size_sedan(runs: Runs) -> list[list[str]]:
 def seat_gaps(runs: Runs) -> list[list[str]]:
     """Placed on its by-stature seat (occupant.posture.place_seated, before settling), each body's
     chest sphere surface to the wheel hub (the rim's centre) and left knee sphere to the knee
-    bolster (tests/occupant/test_seat_track.py's measure)."""
+    bolster (occupant.seat_track.seat_gaps_m, the measure tests/occupant/test_seat_track.py
+    checks)."""
     from occupant.body import load_body
     from occupant.interior import load_interior
-    from occupant.posture import place_seated
-    from occupant.seat_track import seat_for
-    from occupant.simulate import sphere_positions
+    from occupant.seat_track import seat_gaps_m
 
     rows = []
     for interior_name in ("sedan_driver", "pickup_driver"):
         base = load_interior(interior_name)
-        hub, knee = [], []
-        for name in ("body_5th_female", "body_50th_male", "body_95th_male"):
-            body = load_body(name)
-            interior = seat_for(body, base)
-            p = sphere_positions(body, place_seated(body, interior))
-            surf = {x.name: x for x in interior.surfaces}
-            c, k = body.sphere_names.index("chest"), body.sphere_names.index("left_knee")
-            hub.append(np.linalg.norm(surf["steering_wheel"].vertices_m.mean(axis=0) - p[c])
-                       - body.sphere_radius[c])
-            b = surf["knee_bolster"]
-            knee.append((p[k] - b.vertices_m[0]) @ b.normal - body.sphere_radius[k])
+        gaps = [seat_gaps_m(load_body(name), base)
+                for name in ("body_5th_female", "body_50th_male", "body_95th_male")]
+        hub, knee = [g[0] for g in gaps], [g[1] for g in gaps]
         rows.append([interior_name, " / ".join(f"{1000 * x:.0f}" for x in hub) + " mm",
                      " / ".join(f"{1000 * x:.0f}" for x in knee) + " mm"])
     return rows

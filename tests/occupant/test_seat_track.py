@@ -12,7 +12,13 @@ import pytest
 
 from occupant.body import load_body
 from occupant.interior import DATA_DIR, load_interior
-from occupant.seat_track import SEAT_REARWARD_PER_STATURE, seat_for, stature_m, track_offset_m
+from occupant.seat_track import (
+    SEAT_REARWARD_PER_STATURE,
+    seat_for,
+    seat_gaps_m,
+    stature_m,
+    track_offset_m,
+)
 from plumbing.errors import InputError
 
 SEDAN = DATA_DIR / "interior_sedan_driver.toml"
@@ -162,20 +168,9 @@ def test_each_size_sits_clear_of_the_wheel_and_the_knee_bolster(interior_name):
     """On its by-stature seat (placed posture) every body's chest sphere is at least 0.25 m
     from the wheel hub (the distance NHTSA advises drivers to keep, 10 in) and its knees clear
     the knee bolster; the smaller the driver, the closer both."""
-    from occupant.posture import place_seated
-    from occupant.simulate import sphere_positions
-
     base = load_interior(interior_name)
-    hub_gaps, knee_gaps = [], []
-    for name in ("body_5th_female", "body_50th_male", "body_95th_male"):
-        body = load_body(name)
-        interior = seat_for(body, base)
-        p = sphere_positions(body, place_seated(body, interior))
-        surf = {s.name: s for s in interior.surfaces}
-        hub = surf["steering_wheel"].vertices_m.mean(axis=0)
-        chest, knee = body.sphere_names.index("chest"), body.sphere_names.index("left_knee")
-        hub_gaps.append(np.linalg.norm(hub - p[chest]) - body.sphere_radius[chest])
-        bolster = surf["knee_bolster"]
-        knee_gaps.append((p[knee] - bolster.vertices_m[0]) @ bolster.normal - body.sphere_radius[knee])
+    gaps = [seat_gaps_m(load_body(name), base)
+            for name in ("body_5th_female", "body_50th_male", "body_95th_male")]
+    hub_gaps, knee_gaps = [g[0] for g in gaps], [g[1] for g in gaps]
     assert min(hub_gaps) >= 0.25 and min(knee_gaps) > 0.0
     assert hub_gaps == sorted(hub_gaps) and knee_gaps == sorted(knee_gaps)
